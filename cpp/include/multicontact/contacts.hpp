@@ -1,0 +1,61 @@
+// Contacts (seed paper eq. 1-2, Fig. 4). A contact on a link contributes rows to the
+// contact Jacobian J_c:
+//   point contact: n^T J_v(p)                      (1 row, a normal force)
+//   line contact : + m1^T J_w                      (2 rows, + a moment about m1)
+//   plane contact: + m1^T J_w, m2^T J_w            (3 rows, + moments about m1, m2)
+// p is given in the link frame, n and the moment axes m1, m2 in the world frame; both may
+// change every cycle (sliding contacts). Sign convention: n points from the robot into
+// the environment, so f_c > 0 is the robot pushing (eq. 3: A q_ddot + b + g + J_c^T f_c = Gamma).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "multicontact/force_control/force_controller.hpp"
+#include "multicontact/robot_model.hpp"
+
+namespace multicontact {
+
+enum class ContactType { Point = 1, Line = 2, Plane = 3 };  // value = number of rows
+
+struct Contact {
+  std::string name;
+  ContactType type = ContactType::Point;
+  int link = -1;                       ///< index into RobotModel::links()
+  Vector3d point = Vector3d::Zero();   ///< contact point in the link frame [m]
+  Vector3d normal = Vector3d::UnitZ(); ///< unit normal, world frame, robot -> environment
+  Vector3d axis1 = Vector3d::UnitX();  ///< moment axis (line, plane), world, orthogonal to n
+  Vector3d axis2 = Vector3d::UnitY();  ///< second moment axis (plane), world
+  bool active = true;
+  /// One force controller per row (section 3); null: the row takes f_c^* as an input.
+  std::array<std::shared_ptr<ForceController>, 3> force;
+  bool needs_reset = true;             ///< reset the force controllers at the next update
+
+  int rows() const { return static_cast<int>(type); }
+};
+
+/// Normalise and check a contact's geometry; throws std::invalid_argument naming the
+/// contact and the problem (non-finite values, zero normal, moment axis not orthogonal to
+/// the normal or to the other axis). Axes are normalised in place.
+void validateContactGeometry(const std::string& name, ContactType type, Vector3d& point,
+                             Vector3d& normal, Vector3d& axis1, Vector3d& axis2);
+
+/// Section 2.4 at set-up: the active rows must not exceed the robot's DOF, and for every
+/// link L, the rows on links moved only by L's supporting joints must not exceed their
+/// number (e.g. one row at most on the PUMA's first link). Throws std::invalid_argument.
+void checkControllability(const RobotModel& model, const std::vector<Contact>& contacts);
+
+/// Total rows of the active contacts.
+int activeRows(const std::vector<Contact>& contacts);
+
+/// Eq. 1-2: stack the rows of the active contacts into Jc (first m rows), the bias
+/// J_c_dot q_dot and the row velocities J_c q_dot. Jv, Jw: 3 x nv scratch.
+/// (The normal's own rate is not modelled: n is taken as constant within a cycle.)
+void contactJacobian(const RobotModel& model, const RobotData& data,
+                     const std::vector<Contact>& contacts, Eigen::Ref<MatrixXd> Jc,
+                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity,
+                     Eigen::Ref<MatrixXd> Jv, Eigen::Ref<MatrixXd> Jw);
+
+}  // namespace multicontact

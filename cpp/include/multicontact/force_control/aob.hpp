@@ -1,0 +1,124 @@
+// Active observer (AOB) force controller for one contact row (seed paper section 3;
+// equations fixed in /work/shared/design/aob.md).
+//
+// Plant per row: f_ddot = k_s u, sampled with period h and an input delay 0 <= Td <= h.
+// Observer state x = [f, f_dot, u_{k-1}, p] (the delay state u_{k-1} only when Td > 0;
+// p is the active state, an input disturbance in the units of u). The Kalman gain is
+// time-varying: a Riccati step on the open-loop augmented matrix Phi_r every cycle, with
+// R taken from the sample variance of the last N measurements (floored), or fixed.
+//
+// Internally every matrix is a fixed 4x4 (Eigen::Matrix4d); for Td = 0 the delay slot
+// (index 2) is kept identically zero (zero rows/columns in Phi_r, Gam_r, Q, P, L), which
+// decouples it exactly. The exposed state/gain vectors have the active dimension
+// (4 with a delay state, 3 without).
+//
+// With q_p = 0 the active state is never excited (P's p row/column stays 0, phat = 0):
+// this is the "state feedback + plain Kalman observer" baseline, same class.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include "multicontact/force_control/force_controller.hpp"
+
+namespace multicontact {
+
+/// Discrete double integrator f_ddot = ks u with input delay Td (0 <= Td <= h).
+/// Returns Phi_d (n x n) and Gam_d (n), n = 3 for Td > 0 (state [f, f_dot, u_{k-1}]),
+/// n = 2 for Td = 0 (state [f, f_dot]). Closed-form matrix exponential (aob.md sec. 2).
+/// Throws std::invalid_argument on h <= 0, ks <= 0, Td outside [0, h], non-finite input.
+void aobDiscretize(double h, double ks, double Td, Eigen::MatrixXd& Phi_d, Eigen::VectorXd& Gam_d);
+
+/// Reference gain Lc = [C (I - Phi_d + Gam_d L)^-1 Gam_d]^-1 (C = [1, 0, ...]).
+/// Throws std::invalid_argument when the DC gain is singular.
+double aobReferenceGain(const Eigen::MatrixXd& Phi_d, const Eigen::VectorXd& Gam_d,
+                        const Eigen::VectorXd& L);
+
+struct AobParams {
+  double h = 0.002;           ///< servo period [s], > 0
+  double ks = 6000.0;         ///< model stiffness [N/m], > 0
+  double Td = 0.002;          ///< input delay [s], 0 <= Td <= h (aob.md default: one sample)
+  Eigen::VectorXd L;          ///< state feedback, size 3 (Td > 0) or 2 (Td = 0)
+  double Lc = std::numeric_limits<double>::quiet_NaN();  ///< reference gain; NaN: computed
+  /// Q diagonal [q_f, q_fdot, q_u, q_p]; q_u is ignored when Td = 0. All >= 0.
+  /// Default: q_f = 1e-3, q_fdot = q_u = 1e-12 (sources), q_p = 1 (our choice).
+  Eigen::Vector4d Q = Eigen::Vector4d(1e-3, 1e-12, 1e-12, 1.0);
+  int window = 50;            ///< N, samples in the variance window, >= 2
+  double R_floor = 1e-4;      ///< lower bound on R [N^2], > 0
+  double R_init = 1.0;        ///< R used until the window is full (and always if fixed_R) [N^2]
+  bool fixed_R = false;       ///< true: R = R_init always (no on-line variance)
+};
+
+class Aob : public ForceController {
+ public:
+  /// Validates the parameters (std::invalid_argument naming the offending one), builds
+  /// the model, allocates the variance ring buffer, and resets to f = 0.
+  explicit Aob(const AobParams& params);
+
+  // --- ForceController -----------------------------------------------------------------
+  /// xhat = [f_measured, 0, 0, 0] (at rest, no previous command), P = Q, u_prev = 0,
+  /// variance window emptied (R = R_init until it is full again).
+  void reset(double f_measured) override;
+  /// Steps 1-5 of aob.md sec. 3. Non-finite y: predict without correcting, window
+  /// untouched, MeasurementRejected. Non-finite f_desired: the previous reference is
+  /// held, MeasurementRejected. v_normal is unused. u is always finite.
+  ForceStatus update(double y, double f_desired, double v_normal, double& u) override;
+  double forceEstimate() const override { return x_(0); }
+
+  // --- extra -----------------------------------------------------------------------------
+  /// Set the observer's estimate (size dim()) and the previous command u_{k-1}; P -> Q.
+  void setState(const Eigen::VectorXd& xhat, double u_prev);
+
+  const AobParams& params() const { return p_; }
+  int dim() const { return has_delay_ ? 4 : 3; }  ///< observer state dimension
+  bool hasDelayState() const { return has_delay_; }
+
+  double forceRate() const { return x_(1); }      ///< estimated f_dot [N/s]
+  double delayedInput() const { return x_(2); }   ///< estimated u_{k-1} (0 if Td = 0)
+  double activeState() const { return x_(3); }    ///< phat, input disturbance (units of u)
+  double R() const { return R_; }                 ///< R used in the last update [N^2]
+  double lastU() const { return u_prev_; }
+  double lastReference() const { return r_prev_; }
+  ForceStatus status() const { return status_; }
+  double Lc() const { return Lc_; }
+  int windowCount() const { return static_cast<int>(count_); }
+
+  Eigen::VectorXd xhat() const;  ///< observer state, size dim()
+  Eigen::VectorXd K() const;     ///< last Kalman gain, size dim()
+  Eigen::MatrixXd P() const;     ///< a-posteriori covariance, dim() x dim()
+  Eigen::VectorXd L() const;     ///< feedback on the plant states (size dim() - 1)
+  Eigen::VectorXd Lr() const;    ///< [L, 1]
+  Eigen::MatrixXd PhiR() const;  ///< open-loop augmented matrix Phi_r
+  Eigen::VectorXd GamR() const;  ///< Gam_r
+  Eigen::MatrixXd PhiN() const;  ///< Phi_r - Gam_r L_r
+
+ private:
+  void pushSample(double y);
+  Eigen::VectorXd compress(const Eigen::Vector4d& v) const;
+  Eigen::MatrixXd compress(const Eigen::Matrix4d& m) const;
+
+  AobParams p_;
+  bool has_delay_ = true;
+  Eigen::Matrix4d Phi_r_ = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d Gam_r_ = Eigen::Vector4d::Zero();
+  Eigen::Vector4d Lr_ = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d Qm_ = Eigen::Matrix4d::Zero();
+  double Lc_ = 0.0;
+
+  Eigen::Vector4d x_ = Eigen::Vector4d::Zero();
+  Eigen::Matrix4d P_ = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d K_ = Eigen::Vector4d::Zero();
+  double u_prev_ = 0.0;
+  double r_prev_ = 0.0;
+  double R_ = 1.0;
+  ForceStatus status_ = ForceStatus::Ok;
+
+  // variance window (ring buffer, allocated at construction)
+  std::vector<double> buf_;
+  std::size_t head_ = 0, count_ = 0, since_recompute_ = 0;
+  double mean_ = 0.0, m2_ = 0.0;
+};
+
+}  // namespace multicontact

@@ -1,0 +1,51 @@
+// Motion tasks (seed paper eq. 17): rows of J_m, controlled in the dynamically consistent
+// null space of the contact forces (eq. 16-25). Each task's command is PD tracking with
+// feed-forward acceleration, f_m^* = x_ddot_d + Kp (x_d - x) + Kd (x_dot_d - x_dot).
+//   Joint      : selected one-DOF joints, x = q_j
+//   Point      : a point on a link along chosen world axes a_j, x_j = a_j^T p
+//   Orientation: a link's orientation (3 rows), error = log(R_d R^T) in the world frame
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "multicontact/robot_model.hpp"
+
+namespace multicontact {
+
+enum class TaskType { Joint = 0, Point = 1, Orientation = 2 };
+
+struct MotionTask {
+  std::string name;
+  TaskType type = TaskType::Joint;
+  bool active = true;
+  std::vector<int> joints;       ///< Joint: indices into RobotModel::joints()
+  int link = -1;                 ///< Point, Orientation: index into RobotModel::links()
+  Vector3d point = Vector3d::Zero();  ///< Point: in the link frame
+  Matrix3Xd axes;                ///< Point: unit world axes, one column per row
+  VectorXd kp, kd;               ///< per-row gains [1/s^2], [1/s]
+  // reference, per row (Joint, Point: positions; Orientation: angular velocity/acceleration)
+  VectorXd x_d, xdot_d, xddot_d;
+  Matrix3d R_d = Matrix3d::Identity();  ///< Orientation: desired world orientation
+
+  int rows() const;
+};
+
+/// Check a task against its robot (sizes, finite gains, unit axes); throws
+/// std::invalid_argument naming the task.
+void validateMotionTask(const RobotModel& model, MotionTask& task);
+
+int activeTaskRows(const std::vector<MotionTask>& tasks);
+
+/// Stack the active tasks: J_m (first k rows), J_m_dot q_dot, f_m^*, and the tracking
+/// error e (x_d - x; orientation: log(R_d R^T)). Jv, Jw: 3 x nv scratch.
+void motionTaskRows(const RobotModel& model, const RobotData& data,
+                    const std::vector<MotionTask>& tasks, Eigen::Ref<MatrixXd> Jm,
+                    Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> fstar,
+                    Eigen::Ref<VectorXd> error, Eigen::Ref<MatrixXd> Jv,
+                    Eigen::Ref<MatrixXd> Jw);
+
+/// Rotation vector of R (the SO(3) logarithm), well defined up to and including pi.
+Vector3d logSO3(const Matrix3d& R);
+
+}  // namespace multicontact

@@ -1,0 +1,114 @@
+#include "multicontact/contacts.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace multicontact {
+
+namespace {
+void normalise(const std::string& what, const std::string& name, Vector3d& v) {
+  if (!v.allFinite())
+    throw std::invalid_argument("contact '" + name + "': " + what + " is not finite");
+  const double n = v.norm();
+  if (n < 1e-9) throw std::invalid_argument("contact '" + name + "': " + what + " is zero");
+  v /= n;
+}
+}  // namespace
+
+void validateContactGeometry(const std::string& name, ContactType type, Vector3d& point,
+                             Vector3d& normal, Vector3d& axis1, Vector3d& axis2) {
+  if (!point.allFinite())
+    throw std::invalid_argument("contact '" + name + "': point is not finite");
+  normalise("normal", name, normal);
+  constexpr double kOrtho = 1e-6;
+  if (type != ContactType::Point) {
+    normalise("moment axis 1", name, axis1);
+    if (std::abs(axis1.dot(normal)) > kOrtho)
+      throw std::invalid_argument("contact '" + name +
+                                  "': moment axis 1 is not orthogonal to the normal");
+  }
+  if (type == ContactType::Plane) {
+    normalise("moment axis 2", name, axis2);
+    if (std::abs(axis2.dot(normal)) > kOrtho)
+      throw std::invalid_argument("contact '" + name +
+                                  "': moment axis 2 is not orthogonal to the normal");
+    if (std::abs(axis2.dot(axis1)) > kOrtho)
+      throw std::invalid_argument("contact '" + name +
+                                  "': moment axis 2 is not orthogonal to moment axis 1");
+  }
+}
+
+int activeRows(const std::vector<Contact>& contacts) {
+  int m = 0;
+  for (const auto& c : contacts)
+    if (c.active) m += c.rows();
+  return m;
+}
+
+void checkControllability(const RobotModel& model, const std::vector<Contact>& contacts) {
+  const int m = activeRows(contacts);
+  if (m > model.nv()) {
+    std::ostringstream os;
+    os << "the active contacts have " << m << " rows but the robot has only " << model.nv()
+       << " degrees of freedom: at most " << model.nv() << " contact forces can be controlled";
+    throw std::invalid_argument(os.str());
+  }
+  // Rows on links whose supporting joints are a subset of link L's can only be produced
+  // by L's supporting joints (Hall's condition on the kinematic tree).
+  auto subset = [](const std::vector<int>& a, const std::vector<int>& b) {
+    for (int x : a) {
+      bool found = false;
+      for (int y : b) found = found || x == y;
+      if (!found) return false;
+    }
+    return true;
+  };
+  for (const auto& c : contacts) {
+    if (!c.active) continue;
+    const Link& L = model.links()[c.link];
+    int rows = 0;
+    std::string names;
+    for (const auto& o : contacts) {
+      if (!o.active || !subset(model.links()[o.link].support, L.support)) continue;
+      rows += o.rows();
+      names += (names.empty() ? "" : ", ") + o.name;
+    }
+    if (rows > static_cast<int>(L.support.size())) {
+      std::ostringstream os;
+      os << "contacts [" << names << "] put " << rows << " rows on link '" << L.name
+         << "' and the links before it, but only " << L.support.size()
+         << " joint(s) move it: those contact forces cannot all be controlled";
+      throw std::invalid_argument(os.str());
+    }
+  }
+}
+
+void contactJacobian(const RobotModel& model, const RobotData& data,
+                     const std::vector<Contact>& contacts, Eigen::Ref<MatrixXd> Jc,
+                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity,
+                     Eigen::Ref<MatrixXd> Jv, Eigen::Ref<MatrixXd> Jw) {
+  int r = 0;
+  Vector3d p, vel, acc, w, wacc;
+  for (const auto& c : contacts) {
+    if (!c.active) continue;
+    pointKinematics(model, data, c.link, c.point, Jv, p, vel, acc);
+    Jc.row(r).noalias() = c.normal.transpose() * Jv;  // eq. 1
+    bias(r) = c.normal.dot(acc);
+    velocity(r) = c.normal.dot(vel);
+    ++r;
+    if (c.type == ContactType::Point) continue;
+    angularKinematics(model, data, c.link, Jw, w, wacc);
+    Jc.row(r).noalias() = c.axis1.transpose() * Jw;  // moment row (Fig. 4b)
+    bias(r) = c.axis1.dot(wacc);
+    velocity(r) = c.axis1.dot(w);
+    ++r;
+    if (c.type == ContactType::Line) continue;
+    Jc.row(r).noalias() = c.axis2.transpose() * Jw;  // second moment row (Fig. 4c)
+    bias(r) = c.axis2.dot(wacc);
+    velocity(r) = c.axis2.dot(w);
+    ++r;
+  }
+}
+
+}  // namespace multicontact

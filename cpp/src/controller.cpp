@@ -1,0 +1,451 @@
+#include "multicontact/controller.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <stdexcept>
+
+namespace multicontact {
+
+ControllerData::ControllerData(const RobotModel& model, int nc, int nm)
+    : robot(model),
+      contact(model.nv(), nc),
+      motion(model.nv(), nm, nc),
+      tau(VectorXd::Zero(model.nv())),
+      tau_posture(VectorXd::Zero(model.nv())),
+      w0(VectorXd::Zero(model.nv())),
+      u1(VectorXd::Zero(model.nv())),
+      s(VectorXd::Zero(nm)),
+      f_measured(VectorXd::Zero(nc)),
+      f_desired(VectorXd::Zero(nc)),
+      Jv(MatrixXd::Zero(3, model.nv())),
+      Jw(MatrixXd::Zero(3, model.nv())) {}
+
+namespace {
+ControllerOptions sized(ControllerOptions o, const RobotModel& robot) {
+  if (o.max_contact_rows <= 0) o.max_contact_rows = robot.nv();
+  if (o.max_task_rows <= 0) o.max_task_rows = robot.nv();
+  if (o.max_contact_rows > 64)
+    throw std::invalid_argument("max_contact_rows must be at most 64");
+  if (!(o.contact_tolerance > 0 && o.contact_tolerance < 1) ||
+      !(o.task_tolerance > 0 && o.task_tolerance < 1))
+    throw std::invalid_argument("rank tolerances must lie in (0, 1)");
+  return o;
+}
+}  // namespace
+
+Controller::Controller(std::shared_ptr<const RobotModel> robot, ControllerOptions options)
+    : robot_(robot ? std::move(robot) : throw std::invalid_argument("Controller: robot is null")),
+      options_(sized(options, *robot_)),
+      q_posture_(neutralConfiguration(*robot_)),
+      posture_kd_(10.0),
+      data_(*robot_, options_.max_contact_rows, options_.max_task_rows) {
+  contacts_.reserve(options_.max_contact_rows);
+  tasks_.reserve(options_.max_task_rows);
+}
+
+void Controller::setRankStrategy(RankStrategy contact, RankStrategy task) {
+  options_.contact_rank_strategy = contact;
+  options_.task_rank_strategy = task;
+}
+
+void Controller::setTolerances(double contact, double task) {
+  ControllerOptions o = options_;
+  o.contact_tolerance = contact;
+  o.task_tolerance = task;
+  options_ = sized(o, *robot_);
+}
+
+// --- contacts ------------------------------------------------------------------------
+
+int Controller::contactIndex(const std::string& name) const {
+  for (size_t i = 0; i < contacts_.size(); ++i)
+    if (contacts_[i].name == name) return static_cast<int>(i);
+  std::string known;
+  for (const auto& c : contacts_) known += (known.empty() ? "" : ", ") + c.name;
+  throw std::invalid_argument("unknown contact '" + name + "'; contacts: [" + known + "]");
+}
+
+void Controller::checkRowCapacity() const {
+  if (activeRows(contacts_) > options_.max_contact_rows)
+    throw std::invalid_argument("more contact rows than the workspace holds (max_contact_rows = " +
+                                std::to_string(options_.max_contact_rows) + ")");
+  if (activeTaskRows(tasks_) > options_.max_task_rows)
+    throw std::invalid_argument("more motion-task rows than the workspace holds (max_task_rows = " +
+                                std::to_string(options_.max_task_rows) + ")");
+}
+
+int Controller::addContact(const std::string& name, ContactType type, const std::string& link,
+                           const Vector3d& point, const Vector3d& normal, const Vector3d& axis1,
+                           const Vector3d& axis2) {
+  if (name.empty()) throw std::invalid_argument("a contact needs a name");
+  for (const auto& c : contacts_)
+    if (c.name == name) throw std::invalid_argument("contact '" + name + "' already exists");
+  Contact c;
+  c.name = name;
+  c.type = type;
+  c.link = robot_->linkIndex(link);
+  c.point = point;
+  c.normal = normal;
+  c.axis1 = axis1;
+  c.axis2 = axis2;
+  validateContactGeometry(name, type, c.point, c.normal, c.axis1, c.axis2);
+  contacts_.push_back(std::move(c));
+  try {
+    checkControllability(*robot_, contacts_);
+    checkRowCapacity();
+  } catch (...) {
+    contacts_.pop_back();
+    throw;
+  }
+  return static_cast<int>(contacts_.size()) - 1;
+}
+
+void Controller::removeContact(const std::string& name) {
+  contacts_.erase(contacts_.begin() + contactIndex(name));
+}
+
+void Controller::setContactActive(const std::string& name, bool active) {
+  Contact& c = contacts_[contactIndex(name)];
+  if (c.active == active) return;
+  c.active = active;
+  if (active) {
+    try {
+      checkControllability(*robot_, contacts_);
+      checkRowCapacity();
+    } catch (...) {
+      c.active = false;
+      throw;
+    }
+    c.needs_reset = true;  // force control switched on: restart its observers
+  }
+}
+
+void Controller::setContactGeometry(int index, const Vector3d& point, const Vector3d& normal,
+                                    const Vector3d& axis1, const Vector3d& axis2) {
+  if (index < 0 || index >= static_cast<int>(contacts_.size()))
+    throw std::invalid_argument("contact index " + std::to_string(index) + " out of range");
+  Contact& c = contacts_[index];
+  Vector3d p = point, n = normal, a1 = axis1, a2 = axis2;
+  validateContactGeometry(c.name, c.type, p, n, a1, a2);
+  c.point = p;
+  c.normal = n;
+  c.axis1 = a1;
+  c.axis2 = a2;
+}
+
+void Controller::setForceController(const std::string& contact, int row,
+                                    std::shared_ptr<ForceController> fc) {
+  Contact& c = contacts_[contactIndex(contact)];
+  if (row < 0 || row >= c.rows())
+    throw std::invalid_argument("contact '" + contact + "' has " + std::to_string(c.rows()) +
+                                " row(s); row " + std::to_string(row) + " does not exist");
+  c.force[row] = std::move(fc);
+  c.needs_reset = true;
+}
+
+// --- motion tasks --------------------------------------------------------------------
+
+int Controller::taskIndex(const std::string& name) const {
+  for (size_t i = 0; i < tasks_.size(); ++i)
+    if (tasks_[i].name == name) return static_cast<int>(i);
+  std::string known;
+  for (const auto& t : tasks_) known += (known.empty() ? "" : ", ") + t.name;
+  throw std::invalid_argument("unknown motion task '" + name + "'; tasks: [" + known + "]");
+}
+
+namespace {
+int pushTask(std::vector<MotionTask>& tasks, const RobotModel& robot, MotionTask t) {
+  if (t.name.empty()) throw std::invalid_argument("a motion task needs a name");
+  for (const auto& o : tasks)
+    if (o.name == t.name) throw std::invalid_argument("motion task '" + t.name + "' already exists");
+  validateMotionTask(robot, t);
+  tasks.push_back(std::move(t));
+  return static_cast<int>(tasks.size()) - 1;
+}
+}  // namespace
+
+int Controller::addJointTask(const std::string& name, const std::vector<std::string>& joints,
+                             const VectorXd& kp, const VectorXd& kd) {
+  MotionTask t;
+  t.name = name;
+  t.type = TaskType::Joint;
+  for (const auto& j : joints) t.joints.push_back(robot_->jointIndex(j));
+  t.kp = kp;
+  t.kd = kd;
+  const int i = pushTask(tasks_, *robot_, std::move(t));
+  try { checkRowCapacity(); } catch (...) { tasks_.pop_back(); throw; }
+  return i;
+}
+
+int Controller::addPointTask(const std::string& name, const std::string& link,
+                             const Vector3d& point, const Matrix3Xd& axes, const VectorXd& kp,
+                             const VectorXd& kd) {
+  MotionTask t;
+  t.name = name;
+  t.type = TaskType::Point;
+  t.link = robot_->linkIndex(link);
+  t.point = point;
+  t.axes = axes;
+  t.kp = kp;
+  t.kd = kd;
+  const int i = pushTask(tasks_, *robot_, std::move(t));
+  try { checkRowCapacity(); } catch (...) { tasks_.pop_back(); throw; }
+  return i;
+}
+
+int Controller::addOrientationTask(const std::string& name, const std::string& link,
+                                   const VectorXd& kp, const VectorXd& kd) {
+  MotionTask t;
+  t.name = name;
+  t.type = TaskType::Orientation;
+  t.link = robot_->linkIndex(link);
+  t.kp = kp;
+  t.kd = kd;
+  const int i = pushTask(tasks_, *robot_, std::move(t));
+  try { checkRowCapacity(); } catch (...) { tasks_.pop_back(); throw; }
+  return i;
+}
+
+void Controller::removeTask(const std::string& name) { tasks_.erase(tasks_.begin() + taskIndex(name)); }
+
+void Controller::setTaskActive(const std::string& name, bool active) {
+  MotionTask& t = tasks_[taskIndex(name)];
+  const bool was = t.active;
+  t.active = active;
+  try { checkRowCapacity(); } catch (...) { t.active = was; throw; }
+}
+
+namespace {
+MotionTask& taskAt(std::vector<MotionTask>& tasks, int index) {
+  if (index < 0 || index >= static_cast<int>(tasks.size()))
+    throw std::invalid_argument("motion task index " + std::to_string(index) + " out of range");
+  return tasks[index];
+}
+void checkVector(const MotionTask& t, const VectorXd& v, const char* what) {
+  if (v.size() != t.rows())
+    throw std::invalid_argument("motion task '" + t.name + "': " + what + " has " +
+                                std::to_string(v.size()) + " values, expected " +
+                                std::to_string(t.rows()));
+  if (!v.allFinite())
+    throw std::invalid_argument("motion task '" + t.name + "': " + what + " is not finite");
+}
+}  // namespace
+
+void Controller::setTaskReference(int index, const VectorXd& x_d, const VectorXd& xdot_d,
+                                  const VectorXd& xddot_d) {
+  MotionTask& t = taskAt(tasks_, index);
+  if (t.type == TaskType::Orientation)
+    throw std::invalid_argument("motion task '" + t.name +
+                                "' is an orientation task: use setOrientationReference");
+  checkVector(t, x_d, "x_d");
+  checkVector(t, xdot_d, "xdot_d");
+  checkVector(t, xddot_d, "xddot_d");
+  t.x_d = x_d;
+  t.xdot_d = xdot_d;
+  t.xddot_d = xddot_d;
+}
+
+void Controller::setOrientationReference(int index, const Matrix3d& R_d, const Vector3d& w_d,
+                                         const Vector3d& wdot_d) {
+  MotionTask& t = taskAt(tasks_, index);
+  if (t.type != TaskType::Orientation)
+    throw std::invalid_argument("motion task '" + t.name + "' is not an orientation task");
+  if (!R_d.allFinite() || (R_d.transpose() * R_d - Matrix3d::Identity()).norm() > 1e-6 ||
+      R_d.determinant() < 0)
+    throw std::invalid_argument("motion task '" + t.name + "': R_d is not a rotation matrix");
+  if (!w_d.allFinite() || !wdot_d.allFinite())
+    throw std::invalid_argument("motion task '" + t.name + "': angular reference is not finite");
+  t.R_d = R_d;
+  t.xdot_d = w_d;
+  t.xddot_d = wdot_d;
+}
+
+void Controller::setTaskGains(int index, const VectorXd& kp, const VectorXd& kd) {
+  MotionTask t = taskAt(tasks_, index);
+  t.kp = kp;
+  t.kd = kd;
+  validateMotionTask(*robot_, t);
+  tasks_[index] = std::move(t);
+}
+
+void Controller::setPosture(const VectorXd& q_posture, double kp, double kd) {
+  if (q_posture.size() != robot_->nq())
+    throw std::invalid_argument("posture: q has " + std::to_string(q_posture.size()) +
+                                " values, expected nq = " + std::to_string(robot_->nq()));
+  if (!q_posture.allFinite() || !std::isfinite(kp) || !std::isfinite(kd) || kp < 0 || kd < 0)
+    throw std::invalid_argument("posture: q must be finite and the gains finite and >= 0");
+  q_posture_ = q_posture;
+  posture_kp_ = kp;
+  posture_kd_ = kd;
+}
+
+// --- per cycle -------------------------------------------------------------------------
+
+bool Controller::beginCycle(const Eigen::Ref<const VectorXd>& q,
+                            const Eigen::Ref<const VectorXd>& qdot) {
+  ControllerData& d = data_;
+  if (q.size() != robot_->nq() || qdot.size() != robot_->nv()) {
+    d.status |= kBadSize;
+  } else if (!q.allFinite() || !qdot.allFinite()) {
+    d.status |= kNonFiniteState;
+  } else if (!computeDynamics(*robot_, d.robot, q, qdot)) {
+    d.status |= kDynamicsFailed;
+  } else {
+    ContactSpace& cs = d.contact;
+    cs.m = activeRows(contacts_);
+    contactJacobian(*robot_, d.robot, contacts_, cs.Jc.topRows(cs.m), cs.Jc_dot_qdot.head(cs.m),
+                    cs.velocity.head(cs.m), d.Jv, d.Jw);
+    return true;
+  }
+  d.tau.setZero();
+  d.tau_posture.setZero();
+  return false;
+}
+
+std::uint32_t Controller::update(const Eigen::Ref<const VectorXd>& q,
+                                 const Eigen::Ref<const VectorXd>& qdot,
+                                 const Eigen::Ref<const VectorXd>& f_measured,
+                                 const Eigen::Ref<const VectorXd>& f_desired) {
+  ControllerData& d = data_;
+  d.status = kOk;
+  const int m = activeRows(contacts_);
+  if (f_measured.size() != m || f_desired.size() != m) {
+    d.status |= kBadSize;
+    d.tau.setZero();
+    return d.status;
+  }
+  if (!beginCycle(q, qdot)) return d.status;
+  ContactSpace& cs = d.contact;
+  int r = 0;
+  for (auto& c : contacts_) {
+    if (!c.active) continue;
+    for (int j = 0; j < c.rows(); ++j, ++r) {
+      const double y = f_measured(r);
+      double fd = f_desired(r);
+      d.f_measured(r) = y;
+      d.f_desired(r) = fd;
+      ForceController* fc = c.force[j].get();
+      if (!fc) {
+        d.status |= kMissingForceController;
+        cs.f_star(r) = 0.0;
+        cs.f_hat(r) = std::isfinite(y) ? y : 0.0;
+        continue;
+      }
+      if (c.needs_reset) fc->reset(y);
+      if (!std::isfinite(fd)) {  // hold the current estimate rather than chase NaN
+        d.status |= kNonFiniteCommand;
+        fd = fc->forceEstimate();
+      }
+      double u = 0.0;
+      if (fc->update(y, fd, cs.velocity(r), u) != ForceStatus::Ok) d.status |= kMeasurementRejected;
+      const double fh = fc->forceEstimate();
+      if (!std::isfinite(u) || !std::isfinite(fh)) {
+        d.status |= kNonFiniteCommand;
+        u = 0.0;
+      }
+      cs.f_star(r) = u;
+      cs.f_hat(r) = std::isfinite(fh) ? fh : 0.0;
+    }
+    c.needs_reset = false;
+  }
+  finishCycle();
+  return d.status;
+}
+
+std::uint32_t Controller::computeTorques(const Eigen::Ref<const VectorXd>& q,
+                                         const Eigen::Ref<const VectorXd>& qdot,
+                                         const Eigen::Ref<const VectorXd>& f_star,
+                                         const Eigen::Ref<const VectorXd>& f_hat) {
+  ControllerData& d = data_;
+  d.status = kOk;
+  const int m = activeRows(contacts_);
+  if (f_star.size() != m || f_hat.size() != m) {
+    d.status |= kBadSize;
+    d.tau.setZero();
+    return d.status;
+  }
+  if (!beginCycle(q, qdot)) return d.status;
+  ContactSpace& cs = d.contact;
+  for (int r = 0; r < m; ++r) {
+    const bool ok = std::isfinite(f_star(r)) && std::isfinite(f_hat(r));
+    if (!ok) d.status |= kNonFiniteCommand;
+    cs.f_star(r) = ok ? f_star(r) : 0.0;
+    cs.f_hat(r) = ok ? f_hat(r) : 0.0;
+  }
+  finishCycle();
+  return d.status;
+}
+
+void Controller::finishCycle() {
+  ControllerData& d = data_;
+  const RobotData& rd = d.robot;
+  ContactSpace& cs = d.contact;
+  MotionSpace& ms = d.motion;
+  const int m = cs.m;
+
+  computeContactSpace(rd, cs, options_.contact_rank_strategy, options_.contact_tolerance);
+  if (cs.report.regularized) d.status |= kContactRankDeficient;
+
+  ms.k = activeTaskRows(tasks_);
+  const int k = ms.k;
+  motionTaskRows(*robot_, rd, tasks_, ms.Jm.topRows(k), ms.Jm_dot_qdot.head(k), ms.f_star.head(k),
+                 ms.error.head(k), d.Jv, d.Jw);
+  computeMotionSpace(rd, cs, ms, options_.task_rank_strategy, options_.task_tolerance);
+  if (ms.report.regularized) d.status |= kTaskRankDeficient;
+
+  contactControlForce(cs, options_.contact_rank_strategy);  // eq. 11
+  motionControlForce(cs, ms);                                // eq. 23
+
+  // Gamma = J_c^T (F_c - Lambda_c Z^T F_m) + J_m^T F_m   (eq. 25 without forming N_c^T)
+  auto Jc = cs.Jc.topRows(m);
+  auto Lc = cs.Lambda.topLeftCorner(m, m);
+  auto gc = cs.tmp.head(m);
+  auto tm = ms.dF.head(m);  // m-vector scratch
+  gc = cs.F.head(m);
+  if (k > 0 && m > 0) {
+    tm.noalias() = ms.Z.topLeftCorner(k, m).transpose() * ms.F.head(k);
+    gc.noalias() -= Lc * tm;
+  }
+  d.tau.noalias() = Jc.transpose() * gc;
+  if (k > 0) d.tau.noalias() += ms.Jm.topRows(k).transpose() * ms.F.head(k);
+
+  // Posture, lowest priority: N_{c,m}^T A q_ddot_p with w0 = q_ddot_p,
+  //   u1 = A^-1 N_c^T A w0 = w0 - X Lambda_c J_c w0,   s = Lambda_mc J_m u1,
+  //   tau_p = A w0 - J_m^T s - J_c^T Lambda_c (J_c w0 - Z^T s).
+  d.tau_posture.setZero();
+  if (posture_kp_ > 0.0 || posture_kd_ > 0.0) {
+    configurationDifference(*robot_, rd.q, q_posture_, d.w0);
+    d.w0 *= posture_kp_;
+    d.w0.noalias() -= posture_kd_ * rd.v;
+    d.tau_posture.noalias() = rd.A * d.w0;
+    auto a = cs.tmp.head(m);  // gc is consumed: reuse
+    if (m > 0) {
+      a.noalias() = Jc * d.w0;
+      tm.noalias() = Lc * a;
+      d.u1 = d.w0;
+      d.u1.noalias() -= cs.X.leftCols(m) * tm;
+    } else {
+      d.u1 = d.w0;
+    }
+    if (k > 0) {
+      auto s = d.s.head(k);
+      auto Jmu = ms.tmp.head(k);
+      Jmu.noalias() = ms.Jm.topRows(k) * d.u1;
+      s.noalias() = ms.Lambda.topLeftCorner(k, k) * Jmu;
+      d.tau_posture.noalias() -= ms.Jm.topRows(k).transpose() * s;
+      if (m > 0) a.noalias() -= ms.Z.topLeftCorner(k, m).transpose() * s;
+    }
+    if (m > 0) {
+      tm.noalias() = Lc * a;
+      d.tau_posture.noalias() -= Jc.transpose() * tm;
+    }
+    d.tau += d.tau_posture;
+  }
+
+  if (!d.tau.allFinite()) {  // defensive: never hand NaN to the motors
+    d.status |= kNonFiniteTorque;
+    if (rd.h.allFinite()) d.tau = rd.h; else d.tau.setZero();
+  }
+}
+
+}  // namespace multicontact

@@ -1,0 +1,284 @@
+// Active observer force controller (see aob.hpp and /work/shared/design/aob.md).
+// Eigen and the standard library only; update()/reset() allocate nothing.
+#include "multicontact/force_control/aob.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace multicontact {
+
+namespace {
+
+[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument("Aob: " + what); }
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+// Jury test on the characteristic polynomial of a 2x2 or 3x3 matrix: all roots inside
+// the unit circle (avoids an eigen-solver for this set-up check).
+bool schurStable(const Eigen::MatrixXd& A) {
+  const double tr = A.trace(), det = A.determinant();
+  if (A.rows() == 2) {  // z^2 + a z + b
+    const double a = -tr, b = det;
+    return std::abs(b) < 1.0 && 1.0 + a + b > 0.0 && 1.0 - a + b > 0.0;
+  }
+  // z^3 + a z^2 + b z + c
+  const double m = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0) + A(0, 0) * A(2, 2) - A(0, 2) * A(2, 0) +
+                   A(1, 1) * A(2, 2) - A(1, 2) * A(2, 1);
+  const double a = -tr, b = m, c = -det;
+  return std::abs(c) < 1.0 && 1.0 + a + b + c > 0.0 && 1.0 - a + b - c > 0.0 &&
+         std::abs(b - a * c) < 1.0 - c * c;
+}
+
+}  // namespace
+
+void aobDiscretize(double h, double ks, double Td, Eigen::MatrixXd& Phi_d, Eigen::VectorXd& Gam_d) {
+  if (!std::isfinite(h) || h <= 0.0) bad("servo period h must be finite and > 0 (got " + num(h) + ")");
+  if (!std::isfinite(ks) || ks <= 0.0)
+    bad("stiffness ks must be finite and > 0 (got " + num(ks) + ")");
+  // Allow round-off at the ends of [0, h].
+  const double tol = 1e-12 * h;
+  if (!std::isfinite(Td) || Td < -tol || Td > h + tol)
+    bad("input delay Td must lie in [0, h] (got Td = " + num(Td) + ", h = " + num(h) + ")");
+  Td = std::min(std::max(Td, 0.0), h);
+  // e^{As} = [[1, s], [0, 1]];  int_0^t e^{As} ds B = ks [t^2/2, t].
+  const double t0 = h - Td;
+  const double g0_f = ks * t0 * t0 / 2.0, g0_v = ks * t0;                   // Gam0
+  const double g1_f = ks * (Td * Td / 2.0 + t0 * Td), g1_v = ks * Td;        // Gam1
+  if (Td > 0.0) {
+    Phi_d.setZero(3, 3);
+    Phi_d(0, 0) = 1.0;
+    Phi_d(0, 1) = h;
+    Phi_d(1, 1) = 1.0;
+    Phi_d(0, 2) = g1_f;
+    Phi_d(1, 2) = g1_v;
+    Gam_d.resize(3);
+    Gam_d << g0_f, g0_v, 1.0;
+  } else {
+    Phi_d.setZero(2, 2);
+    Phi_d << 1.0, h, 0.0, 1.0;
+    Gam_d.resize(2);
+    Gam_d << g0_f, g0_v;
+  }
+}
+
+double aobReferenceGain(const Eigen::MatrixXd& Phi_d, const Eigen::VectorXd& Gam_d,
+                        const Eigen::VectorXd& L) {
+  const Eigen::Index n = Phi_d.rows();
+  if (Phi_d.cols() != n || Gam_d.size() != n || L.size() != n)
+    bad("reference gain: inconsistent sizes (Phi_d " + std::to_string(Phi_d.rows()) + "x" +
+        std::to_string(Phi_d.cols()) + ", Gam_d " + std::to_string(Gam_d.size()) + ", L " +
+        std::to_string(L.size()) + ")");
+  const Eigen::MatrixXd M =
+      Eigen::MatrixXd::Identity(n, n) - Phi_d + Gam_d * L.transpose();
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(M);
+  if (!lu.isInvertible()) bad("reference gain: I - Phi_d + Gam_d L is singular (check L)");
+  const double dc = lu.solve(Gam_d)(0);
+  if (!std::isfinite(dc) || std::abs(dc) < 1e-300)
+    bad("reference gain: the closed loop has zero DC gain (check L)");
+  return 1.0 / dc;
+}
+
+Aob::Aob(const AobParams& params) : p_(params) {
+  Eigen::MatrixXd Phi_d;
+  Eigen::VectorXd Gam_d;
+  aobDiscretize(p_.h, p_.ks, p_.Td, Phi_d, Gam_d);
+  has_delay_ = Phi_d.rows() == 3;
+  const Eigen::Index n = Phi_d.rows();
+
+  if (p_.L.size() != n)
+    bad("L must have size " + std::to_string(n) + (has_delay_ ? " (Td > 0: [L1, L2, L3])" : " (Td = 0: [L1, L2])") +
+        ", got size " + std::to_string(p_.L.size()));
+  if (!p_.L.allFinite()) bad("L must be finite");
+  for (int i = 0; i < 4; ++i)
+    if (!std::isfinite(p_.Q(i)) || p_.Q(i) < 0.0)
+      bad("Q diagonal entries must be finite and >= 0 (Q[" + std::to_string(i) + "] = " + num(p_.Q(i)) + ")");
+  if (p_.window < 2) bad("window must be >= 2 samples (got " + std::to_string(p_.window) + ")");
+  if (!std::isfinite(p_.R_floor) || p_.R_floor <= 0.0)
+    bad("R_floor must be finite and > 0 (got " + num(p_.R_floor) + ")");
+  if (!std::isfinite(p_.R_init) || p_.R_init <= 0.0)
+    bad("R_init must be finite and > 0 (got " + num(p_.R_init) + ")");
+
+  // Nominal closed loop must be stable.
+  const Eigen::MatrixXd Acl = Phi_d - Gam_d * p_.L.transpose();
+  if (!schurStable(Acl))
+    bad("L does not stabilise the nominal model (Phi_d - Gam_d L has a pole on or outside the unit circle)");
+
+  if (std::isnan(p_.Lc)) {
+    p_.Lc = aobReferenceGain(Phi_d, Gam_d, p_.L);
+  } else if (!std::isfinite(p_.Lc)) {
+    bad("Lc must be finite (or NaN to compute it from L)");
+  }
+  Lc_ = p_.Lc;
+
+  // Padded 4x4 augmented model: indices 0 f, 1 f_dot, 2 u_{k-1} (zero if Td = 0), 3 p.
+  Phi_r_.setZero();
+  Gam_r_.setZero();
+  Lr_.setZero();
+  if (has_delay_) {
+    Phi_r_.topLeftCorner<3, 3>() = Phi_d;
+    Phi_r_.block<3, 1>(0, 3) = Gam_d;
+    Gam_r_.head<3>() = Gam_d;
+    Lr_.head<3>() = p_.L;
+  } else {
+    Phi_r_.topLeftCorner<2, 2>() = Phi_d;
+    Phi_r_.block<2, 1>(0, 3) = Gam_d;
+    Gam_r_.head<2>() = Gam_d;
+    Lr_.head<2>() = p_.L;
+  }
+  Phi_r_(3, 3) = 1.0;
+  Lr_(3) = 1.0;
+  Qm_.setZero();
+  Qm_.diagonal() = p_.Q;
+  if (!has_delay_) Qm_(2, 2) = 0.0;
+
+  buf_.assign(static_cast<std::size_t>(p_.window), 0.0);
+  reset(0.0);
+}
+
+void Aob::reset(double f_measured) {
+  x_.setZero();
+  if (std::isfinite(f_measured)) x_(0) = f_measured;
+  P_ = Qm_;
+  K_.setZero();
+  u_prev_ = 0.0;
+  r_prev_ = 0.0;
+  head_ = count_ = since_recompute_ = 0;
+  mean_ = m2_ = 0.0;
+  R_ = std::max(p_.R_init, p_.R_floor);
+  status_ = ForceStatus::Ok;
+}
+
+void Aob::setState(const Eigen::VectorXd& xhat, double u_prev) {
+  if (xhat.size() != dim())
+    bad("setState: xhat must have size " + std::to_string(dim()) + ", got " + std::to_string(xhat.size()));
+  if (!xhat.allFinite() || !std::isfinite(u_prev)) bad("setState: state must be finite");
+  x_.setZero();
+  if (has_delay_) {
+    x_ = xhat;
+  } else {
+    x_(0) = xhat(0);
+    x_(1) = xhat(1);
+    x_(3) = xhat(2);
+  }
+  u_prev_ = u_prev;
+  P_ = Qm_;
+}
+
+void Aob::pushSample(double y) {
+  const std::size_t N = buf_.size();
+  if (count_ < N) {
+    buf_[head_] = y;
+    head_ = (head_ + 1) % N;
+    ++count_;
+    const double d = y - mean_;
+    mean_ += d / static_cast<double>(count_);
+    m2_ += d * (y - mean_);
+    return;
+  }
+  const double old = buf_[head_];
+  buf_[head_] = y;
+  head_ = (head_ + 1) % N;
+  if (++since_recompute_ >= N) {
+    // Exact two-pass recomputation once per window length bounds round-off drift.
+    since_recompute_ = 0;
+    double s = 0.0;
+    for (double v : buf_) s += v;
+    mean_ = s / static_cast<double>(N);
+    double m2 = 0.0;
+    for (double v : buf_) m2 += (v - mean_) * (v - mean_);
+    m2_ = m2;
+  } else {
+    const double new_mean = mean_ + (y - old) / static_cast<double>(N);
+    m2_ += (y - old) * (y - new_mean + old - mean_);
+    mean_ = new_mean;
+    if (m2_ < 0.0) m2_ = 0.0;
+  }
+}
+
+ForceStatus Aob::update(double y, double f_desired, double /*v_normal*/, double& u) {
+  ForceStatus st = ForceStatus::Ok;
+  double r = r_prev_;
+  if (std::isfinite(f_desired)) {
+    r = Lc_ * f_desired;
+  } else {
+    st = ForceStatus::MeasurementRejected;
+  }
+  const bool y_ok = std::isfinite(y);
+
+  // 1. variance window -> R_k
+  if (y_ok) {
+    pushSample(y);
+    if (!p_.fixed_R && count_ >= buf_.size()) {
+      const double var = m2_ / static_cast<double>(count_ - 1);
+      R_ = std::isfinite(var) ? std::max(var, p_.R_floor) : R_;
+    }
+  }
+
+  // 2. Riccati step on the open-loop Phi_r
+  const Eigen::Matrix4d P1 = Phi_r_ * P_ * Phi_r_.transpose() + Qm_;
+  // 3. prediction: Phi_n xhat + Gam_r r_{k-1} == Phi_r xhat + Gam_r u_{k-1}
+  const Eigen::Vector4d xbar = Phi_r_ * x_ + Gam_r_ * u_prev_;
+  if (y_ok) {
+    const double S = P1(0, 0) + R_;
+    K_ = P1.col(0) / S;
+    x_ = xbar + K_ * (y - xbar(0));
+    P_ = P1 - K_ * P1.row(0);
+    P_ = 0.5 * (P_ + P_.transpose()).eval();
+  } else {
+    st = ForceStatus::MeasurementRejected;
+    K_.setZero();
+    x_ = xbar;
+    P_ = P1;
+  }
+
+  // 4-5. reference and command
+  double uk = r - Lr_.dot(x_);
+  if (!std::isfinite(uk)) {  // cannot happen with finite inputs; never emit a non-finite u
+    uk = u_prev_;
+    x_ = xbar.allFinite() ? xbar : x_;
+    st = ForceStatus::MeasurementRejected;
+  }
+  u = uk;
+  u_prev_ = uk;
+  r_prev_ = r;
+  status_ = st;
+  return st;
+}
+
+Eigen::VectorXd Aob::compress(const Eigen::Vector4d& v) const {
+  if (has_delay_) return v;
+  Eigen::VectorXd out(3);
+  out << v(0), v(1), v(3);
+  return out;
+}
+
+Eigen::MatrixXd Aob::compress(const Eigen::Matrix4d& m) const {
+  if (has_delay_) return m;
+  const int idx[3] = {0, 1, 3};
+  Eigen::MatrixXd out(3, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out(i, j) = m(idx[i], idx[j]);
+  return out;
+}
+
+Eigen::VectorXd Aob::xhat() const { return compress(x_); }
+Eigen::VectorXd Aob::K() const { return compress(K_); }
+Eigen::MatrixXd Aob::P() const { return compress(P_); }
+Eigen::VectorXd Aob::L() const { return p_.L; }
+Eigen::VectorXd Aob::Lr() const { return compress(Lr_); }
+Eigen::MatrixXd Aob::PhiR() const { return compress(Phi_r_); }
+Eigen::VectorXd Aob::GamR() const { return compress(Gam_r_); }
+Eigen::MatrixXd Aob::PhiN() const {
+  const Eigen::Matrix4d Pn = Phi_r_ - Gam_r_ * Lr_.transpose();
+  return compress(Pn);
+}
+
+}  // namespace multicontact

@@ -1,0 +1,120 @@
+#include "multicontact/motion_tasks.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <stdexcept>
+
+namespace multicontact {
+
+int MotionTask::rows() const {
+  switch (type) {
+    case TaskType::Joint: return static_cast<int>(joints.size());
+    case TaskType::Point: return static_cast<int>(axes.cols());
+    case TaskType::Orientation: return 3;
+  }
+  return 0;
+}
+
+int activeTaskRows(const std::vector<MotionTask>& tasks) {
+  int k = 0;
+  for (const auto& t : tasks)
+    if (t.active) k += t.rows();
+  return k;
+}
+
+void validateMotionTask(const RobotModel& model, MotionTask& t) {
+  const std::string who = "motion task '" + t.name + "'";
+  const int k = t.rows();
+  if (k == 0) throw std::invalid_argument(who + " has no rows");
+  if (t.type == TaskType::Joint) {
+    for (size_t i = 0; i < t.joints.size(); ++i) {
+      if (t.joints[i] < 0 || t.joints[i] >= static_cast<int>(model.joints().size()))
+        throw std::invalid_argument(who + ": joint index out of range");
+      for (size_t j = 0; j < i; ++j)
+        if (t.joints[j] == t.joints[i])
+          throw std::invalid_argument(who + ": joint '" + model.joints()[t.joints[i]].name +
+                                      "' appears twice");
+    }
+  }
+  if (t.type == TaskType::Point) {
+    if (!t.point.allFinite()) throw std::invalid_argument(who + ": point is not finite");
+    for (int j = 0; j < k; ++j) {
+      const double n = t.axes.col(j).norm();
+      if (!std::isfinite(n) || n < 1e-9)
+        throw std::invalid_argument(who + ": axis " + std::to_string(j) + " is zero or not finite");
+      t.axes.col(j) /= n;
+    }
+  }
+  auto sized = [&](VectorXd& v, const char* what, double fill) {
+    if (v.size() == 1 && k > 1) v = VectorXd::Constant(k, v(0));
+    if (v.size() == 0) v = VectorXd::Constant(k, fill);
+    if (v.size() != k)
+      throw std::invalid_argument(who + ": " + what + " has " + std::to_string(v.size()) +
+                                  " values, expected " + std::to_string(k));
+    if (!v.allFinite()) throw std::invalid_argument(who + ": " + what + " is not finite");
+  };
+  sized(t.kp, "kp", 0.0);
+  sized(t.kd, "kd", 0.0);
+  sized(t.x_d, "x_d", 0.0);
+  sized(t.xdot_d, "xdot_d", 0.0);
+  sized(t.xddot_d, "xddot_d", 0.0);
+  if ((t.kp.array() < 0).any() || (t.kd.array() < 0).any())
+    throw std::invalid_argument(who + ": gains must be non-negative");
+}
+
+Vector3d logSO3(const Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+void motionTaskRows(const RobotModel& model, const RobotData& data,
+                    const std::vector<MotionTask>& tasks, Eigen::Ref<MatrixXd> Jm,
+                    Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> fstar,
+                    Eigen::Ref<VectorXd> error, Eigen::Ref<MatrixXd> Jv,
+                    Eigen::Ref<MatrixXd> Jw) {
+  int r = 0;
+  Vector3d p, v, a, w, wdot;
+  Matrix3d R;
+  for (const auto& t : tasks) {
+    if (!t.active) continue;
+    const int k = t.rows();
+    switch (t.type) {
+      case TaskType::Joint:
+        for (int j = 0; j < k; ++j) {
+          const Joint& jt = model.joints()[t.joints[j]];
+          Jm.row(r + j).setZero();
+          Jm(r + j, jt.idx_v) = 1.0;
+          bias(r + j) = 0.0;
+          const double e = t.x_d(j) - data.q(jt.idx_q);
+          error(r + j) = e;
+          fstar(r + j) = t.xddot_d(j) + t.kp(j) * e + t.kd(j) * (t.xdot_d(j) - data.v(jt.idx_v));
+        }
+        break;
+      case TaskType::Point:
+        pointKinematics(model, data, t.link, t.point, Jv, p, v, a);
+        for (int j = 0; j < k; ++j) {
+          const auto ax = t.axes.col(j);
+          Jm.row(r + j).noalias() = ax.transpose() * Jv;
+          bias(r + j) = ax.dot(a);
+          const double e = t.x_d(j) - ax.dot(p);
+          error(r + j) = e;
+          fstar(r + j) = t.xddot_d(j) + t.kp(j) * e + t.kd(j) * (t.xdot_d(j) - ax.dot(v));
+        }
+        break;
+      case TaskType::Orientation: {
+        angularKinematics(model, data, t.link, Jw, w, wdot);
+        linkPose(model, data, t.link, R, p);
+        const Vector3d e = logSO3(t.R_d * R.transpose());  // world-frame rotation error
+        Jm.middleRows(r, 3) = Jw;
+        bias.segment<3>(r) = wdot;
+        error.segment<3>(r) = e;
+        fstar.segment<3>(r) = t.xddot_d.head<3>() + t.kp.head<3>().cwiseProduct(e) +
+                              t.kd.head<3>().cwiseProduct(t.xdot_d.head<3>() - w);
+        break;
+      }
+    }
+    r += k;
+  }
+}
+
+}  // namespace multicontact

@@ -1,0 +1,179 @@
+// Robot model: the only translation unit (besides robot_parsers.cpp) that includes
+// Pinocchio. The servo-loop functions take Eigen::Ref<const VectorXd> so that they hit
+// Pinocchio's precompiled template instantiations (see shared/design/build.md).
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/multibody.hpp>
+
+#include <sstream>
+#include <stdexcept>
+
+#include "multicontact/robot_model_pinocchio.hpp"
+
+namespace multicontact {
+
+namespace {
+template <class Items>
+std::string joinNames(const Items& items) {
+  std::ostringstream os;
+  for (size_t i = 0; i < items.size(); ++i) os << (i ? ", " : "") << items[i].name;
+  return os.str();
+}
+}  // namespace
+
+RobotModel::RobotModel(std::shared_ptr<PinocchioModel> pin, std::string path)
+    : pin_(std::move(pin)), path_(std::move(path)) {
+  const pinocchio::Model& m = pin_->model;
+  name_ = m.name;
+  nq_ = m.nq;
+  nv_ = m.nv;
+  lower_ = m.lowerPositionLimit;
+  upper_ = m.upperPositionLimit;
+  armature_ = m.armature;
+
+  for (pinocchio::JointIndex j = 1; j < (pinocchio::JointIndex)m.njoints; ++j) {
+    if (m.joints[j].nv() == 1 && m.joints[j].nq() == 1)
+      joints_.push_back({m.names[j], m.joints[j].idx_q(), m.joints[j].idx_v()});
+  }
+  // Links are Pinocchio's BODY frames (one per URDF link / MJCF body).
+  for (const auto& f : m.frames) {
+    if (f.type != pinocchio::BODY) continue;
+    bool seen = false;
+    for (const auto& l : links_) seen = seen || l.name == f.name;
+    if (seen) continue;
+    Link l;
+    l.name = f.name;
+    l.joint = static_cast<int>(f.parentJoint);
+    l.R_joint_link = f.placement.rotation();
+    l.p_joint_link = f.placement.translation();
+    for (pinocchio::JointIndex s : m.supports[f.parentJoint]) {
+      if (s == 0) continue;
+      for (int k = 0; k < m.joints[s].nv(); ++k) l.support.push_back(m.joints[s].idx_v() + k);
+    }
+    links_.push_back(std::move(l));
+  }
+}
+
+int RobotModel::linkIndex(const std::string& name) const {
+  for (size_t i = 0; i < links_.size(); ++i)
+    if (links_[i].name == name) return static_cast<int>(i);
+  throw std::invalid_argument("unknown link '" + name + "' in robot '" + name_ +
+                              "'; known links: " + joinNames(links_));
+}
+
+int RobotModel::jointIndex(const std::string& name) const {
+  for (size_t i = 0; i < joints_.size(); ++i)
+    if (joints_[i].name == name) return static_cast<int>(i);
+  throw std::invalid_argument("unknown joint '" + name + "' in robot '" + name_ +
+                              "'; known one-DOF joints: " + joinNames(joints_));
+}
+
+RobotData::RobotData(const RobotModel& model)
+    : A(MatrixXd::Zero(model.nv(), model.nv())),
+      L(model.nv()),
+      h(VectorXd::Zero(model.nv())),
+      q(neutralConfiguration(model)),
+      v(VectorXd::Zero(model.nv())),
+      pin(std::make_unique<PinocchioData>(model.pinocchio().model)) {}
+RobotData::~RobotData() = default;
+RobotData::RobotData(RobotData&&) noexcept = default;
+RobotData& RobotData::operator=(RobotData&&) noexcept = default;
+
+bool computeDynamics(const RobotModel& model, RobotData& data,
+                     const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& v) {
+  const pinocchio::Model& m = model.pinocchio().model;
+  pinocchio::Data& d = data.pin->data;
+  // crba (world convention) fills the upper triangle of M, adds the armature, and leaves
+  // oMi and the world-frame joint Jacobians data.J as by-products.
+  pinocchio::crba(m, d, q, pinocchio::Convention::WORLD);
+  // nonLinearEffects: b + g, and the link velocities v_i and velocity-product
+  // accelerations (with gravity offset) a_gf_i, from which J_dot q_dot follows.
+  pinocchio::nonLinearEffects(m, d, q, v);
+  data.A.triangularView<Eigen::Upper>() = d.M.triangularView<Eigen::Upper>();
+  data.A.triangularView<Eigen::StrictlyLower>() = d.M.transpose().triangularView<Eigen::StrictlyLower>();
+  data.h = d.nle;
+  data.q = q;
+  data.v = v;
+  data.L.compute(data.A);
+  return data.L.info() == Eigen::Success;
+}
+
+void computeGravity(const RobotModel& model, RobotData& data,
+                    const Eigen::Ref<const VectorXd>& q, Eigen::Ref<VectorXd> g) {
+  // A separate Data: computeGeneralizedGravity overwrites a_gf, which the servo-loop
+  // queries still need.
+  pinocchio::Data d(model.pinocchio().model);
+  g = pinocchio::computeGeneralizedGravity(model.pinocchio().model, d, q);
+}
+
+void linkPose(const RobotModel& model, const RobotData& data, int link, Matrix3d& R,
+              Vector3d& p) {
+  const Link& l = model.links()[link];
+  const pinocchio::SE3& oMi = data.pin->data.oMi[l.joint];
+  R.noalias() = oMi.rotation() * l.R_joint_link;
+  p.noalias() = oMi.rotation() * l.p_joint_link;
+  p += oMi.translation();
+}
+
+namespace {
+// Velocity-product acceleration of joint frame i (local frame, q_ddot = 0): a_gf minus the
+// gravity offset that nonLinearEffects puts at the root (a_gf_0 = -g).
+inline pinocchio::Motion biasAcceleration(const pinocchio::Model& m, const pinocchio::Data& d,
+                                          int joint) {
+  pinocchio::Motion a = d.a_gf[joint];
+  a.linear() += d.oMi[joint].rotation().transpose() * m.gravity.linear();
+  return a;
+}
+}  // namespace
+
+void pointKinematics(const RobotModel& model, const RobotData& data, int link,
+                     const Vector3d& p_link, Eigen::Ref<MatrixXd> Jv, Vector3d& position,
+                     Vector3d& velocity, Vector3d& bias) {
+  const pinocchio::Model& m = model.pinocchio().model;
+  const pinocchio::Data& d = data.pin->data;
+  const Link& l = model.links()[link];
+  const pinocchio::SE3& oMi = d.oMi[l.joint];
+  const Matrix3d& R = oMi.rotation();
+  const Vector3d r = l.R_joint_link * p_link + l.p_joint_link;  // point in joint frame
+  position.noalias() = R * r;
+  position += oMi.translation();
+
+  // data.J columns are world-frame twists (v_O, w) of each joint's motion subspace:
+  // the point moves with v_O + w x p.
+  Jv.setZero();
+  for (int c : l.support) {
+    const auto col = d.J.col(c);
+    Jv.col(c) = col.head<3>() + col.tail<3>().cross(position);
+  }
+  const pinocchio::Motion& vi = d.v[l.joint];
+  const Vector3d vp = vi.linear() + vi.angular().cross(r);
+  velocity.noalias() = R * vp;
+  const pinocchio::Motion ai = biasAcceleration(m, d, l.joint);
+  // classical acceleration of the material point: a + w_dot x r + w x v_p (local frame)
+  const Vector3d ap = ai.linear() + ai.angular().cross(r) + vi.angular().cross(vp);
+  bias.noalias() = R * ap;
+}
+
+void angularKinematics(const RobotModel& model, const RobotData& data, int link,
+                       Eigen::Ref<MatrixXd> Jw, Vector3d& omega, Vector3d& bias) {
+  const pinocchio::Model& m = model.pinocchio().model;
+  const pinocchio::Data& d = data.pin->data;
+  const Link& l = model.links()[link];
+  const Matrix3d& R = d.oMi[l.joint].rotation();
+  Jw.setZero();
+  for (int c : l.support) Jw.col(c) = d.J.col(c).tail<3>();
+  omega.noalias() = R * d.v[l.joint].angular();
+  bias.noalias() = R * biasAcceleration(m, d, l.joint).angular();
+}
+
+void configurationDifference(const RobotModel& model, const Eigen::Ref<const VectorXd>& q0,
+                             const Eigen::Ref<const VectorXd>& q1, Eigen::Ref<VectorXd> dq) {
+  pinocchio::difference(model.pinocchio().model, q0, q1, dq);
+}
+
+VectorXd neutralConfiguration(const RobotModel& model) {
+  return pinocchio::neutral(model.pinocchio().model);
+}
+
+}  // namespace multicontact

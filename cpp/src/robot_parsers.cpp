@@ -1,0 +1,35 @@
+// Loading robots: Pinocchio's URDF and MJCF parsers are not precompiled, so they live in
+// a translation unit of their own (shared/design/build.md).
+#include <pinocchio/parsers/mjcf.hpp>
+#include <pinocchio/parsers/urdf.hpp>
+
+#include <fstream>
+#include <stdexcept>
+
+#include "multicontact/robot_model_pinocchio.hpp"
+
+namespace multicontact {
+
+std::shared_ptr<const RobotModel> RobotModel::fromFile(const std::string& path) {
+  if (!std::ifstream(path).good())
+    throw std::invalid_argument("robot file '" + path + "' cannot be read");
+  auto ext = path.substr(path.find_last_of('.') + 1);
+  for (auto& c : ext) c = static_cast<char>(std::tolower(c));
+  auto pin = std::make_shared<PinocchioModel>();
+  try {
+    if (ext == "urdf")
+      pinocchio::urdf::buildModel(path, pin->model);
+    else if (ext == "xml" || ext == "mjcf")
+      pinocchio::mjcf::buildModel(path, pin->model);
+    else
+      throw std::invalid_argument("unknown extension '." + ext + "' (use .urdf, .xml or .mjcf)");
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("robot file '" + path + "' could not be parsed: " + e.what());
+  }
+  if (pin->model.nv == 0) throw std::invalid_argument("robot file '" + path + "' has no joints");
+  return std::make_shared<const RobotModel>(pin, path);
+}
+
+}  // namespace multicontact

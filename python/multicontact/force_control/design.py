@@ -1,0 +1,238 @@
+"""Design of the per-contact force controllers (seed paper section 3, /work/shared/design/aob.md).
+
+Design side only: gains are computed here (numpy/scipy), the controllers themselves are
+the C++ classes of :mod:`multicontact._core` (:class:`Aob`, :class:`PiForceController`),
+built from a design with :func:`make_aob`, :func:`make_state_feedback`, :func:`make_pi`.
+The discretisation used here is the C++ one (``aob_discretize``), so design and observer
+share one model.
+
+Units: forces N, stiffness N/m, time s; u is the commanded acceleration along the contact
+normal (m/s^2), so L1 is in (m/s^2)/N, L2 in (m/s^2)/(N/s), L3 dimensionless.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg
+
+from multicontact._core import Aob, AobParams, PiForceController, aob_discretize
+
+#: 2 % settling time of a critically damped continuous pair: t_s = SETTLING_2PCT / wn
+#: (root of (1 + x) e^-x = 0.02). Our choice of mapping (aob.md section 4).
+SETTLING_2PCT = 5.8335
+#: A settling time shorter than this many servo periods is rejected.
+MIN_SETTLING_SAMPLES = 10
+#: Default observer noise (aob.md section 3/5; q_p = 1 is our choice, see make_aob).
+DEFAULT_Q = (1e-3, 1e-12, 1e-12, 1.0)
+
+
+def _positive(name: str, value: float) -> float:
+    v = float(value)
+    if not math.isfinite(v) or v <= 0.0:
+        raise ValueError(f"{name} must be finite and > 0 (got {value!r})")
+    return v
+
+
+def wn_from_settling_time(settling_time: float) -> float:
+    """Natural frequency of a critically damped pair with the given 2 % settling time."""
+    return SETTLING_2PCT / _positive("settling_time", settling_time)
+
+
+def discretize(h: float, ks: float, Td: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(Phi_d, Gam_d) of f_ddot = ks u with input delay Td (default h); the C++ model."""
+    Td = h if Td is None else Td
+    Phi, Gam = aob_discretize(float(h), float(ks), float(Td))
+    return np.asarray(Phi), np.asarray(Gam).reshape(-1)
+
+
+def augment(Phi_d: np.ndarray, Gam_d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Active-state augmentation: (Phi_r, Gam_r, C_r) of aob.md section 3."""
+    n = Phi_d.shape[0]
+    Phi_r = np.zeros((n + 1, n + 1))
+    Phi_r[:n, :n] = Phi_d
+    Phi_r[:n, n] = Gam_d
+    Phi_r[n, n] = 1.0
+    Gam_r = np.concatenate([Gam_d, [0.0]])
+    C_r = np.zeros(n + 1)
+    C_r[0] = 1.0
+    return Phi_r, Gam_r, C_r
+
+
+def _check_poles(poles: Sequence[complex], n: int) -> np.ndarray:
+    p = np.asarray(poles, dtype=complex).reshape(-1)
+    if p.size != n:
+        raise ValueError(f"need {n} closed-loop poles, got {p.size}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("poles must be finite")
+    if np.any(np.abs(p) >= 1.0):
+        raise ValueError(f"poles must lie inside the unit circle (got {p})")
+    if not np.allclose(np.sort_complex(p), np.sort_complex(p.conj()), atol=1e-12):
+        raise ValueError("complex poles must come in conjugate pairs")
+    return p
+
+
+def ackermann(Phi: np.ndarray, Gam: np.ndarray, poles: Sequence[complex]) -> np.ndarray:
+    """Single-input pole placement: L = e_n^T W_c^-1 phi(Phi), eig(Phi - Gam L) = poles.
+
+    Handles repeated poles (unlike scipy.signal.place_poles)."""
+    Phi = np.asarray(Phi, dtype=float)
+    Gam = np.asarray(Gam, dtype=float).reshape(-1)
+    n = Phi.shape[0]
+    p = _check_poles(poles, n)
+    W = np.column_stack([np.linalg.matrix_power(Phi, i) @ Gam for i in range(n)])
+    if np.linalg.matrix_rank(W) < n:
+        raise ValueError("(Phi, Gam) is not controllable")
+    coeffs = np.real(np.poly(p))  # z^n + c1 z^(n-1) + ... + cn
+    phi = np.zeros_like(Phi)
+    for c in coeffs:
+        phi = phi @ Phi + c * np.eye(n)
+    e_n = np.zeros(n)
+    e_n[-1] = 1.0
+    return np.linalg.solve(W.T, e_n) @ phi
+
+
+def reference_gain(Phi: np.ndarray, Gam: np.ndarray, L: np.ndarray) -> float:
+    """Lc = [C (I - Phi + Gam L)^-1 Gam]^-1 with C = [1, 0, ...]."""
+    n = Phi.shape[0]
+    dc = np.linalg.solve(np.eye(n) - Phi + np.outer(Gam, L), Gam)[0]
+    return 1.0 / dc
+
+
+def closed_form_gains(wn: float, ks: float, h: float) -> np.ndarray:
+    """L for Td = h, double pole at exp(-wn h) and the delay pole at 0 (aob.md section 4)."""
+    a = math.exp(-wn * h)
+    return np.array([(1 - a) ** 2 / (ks * h * h), (1 - a) * (5 - a) / (2 * ks * h), 2 * (1 - a)])
+
+
+@dataclass(frozen=True)
+class AobDesign:
+    """State-feedback design of one contact row (gains for :class:`multicontact._core.Aob`)."""
+
+    h: float
+    ks: float
+    Td: float
+    settling_time: float
+    wn: float
+    poles: tuple
+    L: np.ndarray
+    Lc: float
+    Phi_d: np.ndarray = field(repr=False)
+    Gam_d: np.ndarray = field(repr=False)
+
+    def nominal_closed_loop(self) -> tuple[np.ndarray, np.ndarray]:
+        """(num, den) of F(z)/F_d(z) in descending powers of z (nominal model)."""
+        Acl = self.Phi_d - np.outer(self.Gam_d, self.L)
+        den = np.real(np.poly(Acl))
+        # num(z) = Lc * C adj(zI - Acl) Gam  ==  Lc * (det(zI - Acl + Gam C) - det(zI - Acl))
+        n = Acl.shape[0]
+        C = np.zeros(n)
+        C[0] = 1.0
+        num = self.Lc * (np.real(np.poly(Acl - np.outer(self.Gam_d, C))) - den)
+        return num, den
+
+
+def design_aob(settling_time: float, ks: float, h: float, Td: float | None = None,
+               poles: Sequence[complex] | None = None) -> AobDesign:
+    """L and Lc from a 2 % settling time (critically damped pair at exp(-wn h), the delay
+    state's pole at 0), or from explicit closed-loop ``poles`` (n = 3 with a delay state,
+    2 for Td = 0; ``settling_time`` then only sets the reported wn)."""
+    h = _positive("h", h)
+    ks = _positive("ks", ks)
+    settling_time = _positive("settling_time", settling_time)
+    if settling_time < MIN_SETTLING_SAMPLES * h:
+        raise ValueError(
+            f"settling_time {settling_time} s is shorter than {MIN_SETTLING_SAMPLES} servo "
+            f"periods (h = {h} s): not realisable with this sampling")
+    Td = h if Td is None else float(Td)
+    Phi_d, Gam_d = discretize(h, ks, Td)
+    n = Phi_d.shape[0]
+    wn = wn_from_settling_time(settling_time)
+    if poles is None:
+        a = math.exp(-wn * h)
+        poles = (a, a, 0.0) if n == 3 else (a, a)
+    p = _check_poles(poles, n)
+    L = ackermann(Phi_d, Gam_d, p)
+    Lc = reference_gain(Phi_d, Gam_d, L)
+    return AobDesign(h=h, ks=ks, Td=Td, settling_time=settling_time, wn=wn,
+                     poles=tuple(complex(x) if np.iscomplex(x) else float(np.real(x)) for x in p),
+                     L=L, Lc=float(Lc), Phi_d=Phi_d, Gam_d=Gam_d)
+
+
+def steady_state_kalman_gain(Phi_r: np.ndarray, C_r: np.ndarray, Q: Sequence[float],
+                             R: float) -> tuple[np.ndarray, np.ndarray]:
+    """(K, P) of the fixed-R observer in steady state (scipy.linalg.solve_discrete_are);
+    P is the a-posteriori covariance, as in the C++ recursion."""
+    Qm = np.diag(np.asarray(Q, dtype=float))
+    C = np.asarray(C_r, dtype=float).reshape(1, -1)
+    P1 = scipy.linalg.solve_discrete_are(Phi_r.T, C.T, Qm, np.array([[float(R)]]))
+    K = (P1 @ C.T / (C @ P1 @ C.T + R)).reshape(-1)
+    P = P1 - np.outer(K, C @ P1)
+    return K, P
+
+
+@dataclass(frozen=True)
+class PiDesign:
+    """PI + velocity damping gains: triple pole at -wn for the model stiffness ks."""
+
+    h: float
+    ks: float
+    wn: float
+    kp: float
+    ki: float
+    kv: float
+
+
+def design_pi(ks: float, h: float, settling_time: float | None = None,
+              wn: float | None = None) -> PiDesign:
+    """s^3 + kv s^2 + ks kp s + ks ki = (s + wn)^3 (aob.md section 6).
+
+    wn given directly, or from the settling time by the same mapping as the AOB
+    (wn = 5.8335 / settling_time), so that both are designed for the same speed."""
+    ks = _positive("ks", ks)
+    h = _positive("h", h)
+    if wn is None:
+        if settling_time is None:
+            raise ValueError("design_pi needs settling_time or wn")
+        settling_time = _positive("settling_time", settling_time)
+        if settling_time < MIN_SETTLING_SAMPLES * h:
+            raise ValueError(
+                f"settling_time {settling_time} s is shorter than {MIN_SETTLING_SAMPLES} "
+                f"servo periods (h = {h} s)")
+        wn = wn_from_settling_time(settling_time)
+    wn = _positive("wn", wn)
+    return PiDesign(h=h, ks=ks, wn=wn, kp=3 * wn**2 / ks, ki=wn**3 / ks, kv=3 * wn)
+
+
+def aob_params(design: AobDesign, Q: Sequence[float] = DEFAULT_Q, window: int = 50,
+               R_floor: float = 1e-4, R_init: float = 1.0, fixed_R: bool = False,
+               q_p: float | None = None) -> AobParams:
+    """AobParams from a design. Q = [q_f, q_fdot, q_u, q_p]; ``q_p`` overrides Q[3]."""
+    q = [float(x) for x in Q]
+    if len(q) != 4:
+        raise ValueError(f"Q must have 4 entries [q_f, q_fdot, q_u, q_p], got {len(q)}")
+    if q_p is not None:
+        q[3] = float(q_p)
+    return AobParams(h=design.h, ks=design.ks, Td=design.Td, L=np.asarray(design.L, float),
+                     Lc=design.Lc, Q=np.asarray(q), window=int(window), R_floor=R_floor,
+                     R_init=R_init, fixed_R=fixed_R)
+
+
+def make_aob(design: AobDesign, Q: Sequence[float] = DEFAULT_Q, window: int = 50,
+             R_floor: float = 1e-4, R_init: float = 1.0, fixed_R: bool = False,
+             q_p: float | None = None) -> Aob:
+    """The C++ active observer for a design."""
+    return Aob(aob_params(design, Q, window, R_floor, R_init, fixed_R, q_p))
+
+
+def make_state_feedback(design: AobDesign, Q: Sequence[float] = DEFAULT_Q, **kw) -> Aob:
+    """Baseline: the same observer with q_p = 0 (plain Kalman filter, no active state)."""
+    kw["q_p"] = 0.0
+    return make_aob(design, Q, **kw)
+
+
+def make_pi(design: PiDesign) -> PiForceController:
+    """The C++ PI force controller for a design."""
+    return PiForceController(kp=design.kp, ki=design.ki, kv=design.kv, h=design.h)

@@ -1,0 +1,85 @@
+"""Contact point / normal re-estimation from geometry, pure numpy.
+
+Poses are (p, R): position [m] and rotation matrix of a link frame in world, from
+either MuJoCo (xpos/xmat) or Pinocchio (oMf).  Normals are unit vectors in world
+pointing from the robot INTO the environment.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def to_link(p_world, pose) -> np.ndarray:
+    """World point -> link frame."""
+    p, R = pose
+    return np.asarray(R).T @ (np.asarray(p_world, float) - np.asarray(p))
+
+
+def to_world(p_link, pose) -> np.ndarray:
+    p, R = pose
+    return np.asarray(p) + np.asarray(R) @ np.asarray(p_link, float)
+
+
+def sphere_tip_contact(centre_link, radius, normal_world, pose):
+    """Spherical tool tip against a plane of normal n (robot -> environment):
+    contact point = centre + radius * n.  Returns (point_link, point_world)."""
+    n = _unit(normal_world)
+    c_w = to_world(centre_link, pose)
+    p_w = c_w + radius * n
+    return to_link(p_w, pose), p_w
+
+
+def closest_points_segments(a0, a1, b0, b1):
+    """Closest points between segments [a0, a1] and [b0, b1]: (pa, pb, s, t) with
+    pa = a0 + s (a1 - a0), pb = b0 + t (b1 - b0), s, t in [0, 1]."""
+    a0, a1, b0, b1 = (np.asarray(x, float) for x in (a0, a1, b0, b1))
+    u, v, w0 = a1 - a0, b1 - b0, a0 - b0
+    A, B, C, D, E = u @ u, u @ v, v @ v, u @ w0, v @ w0
+    den = A * C - B * B
+    s = np.clip((B * E - C * D) / den, 0.0, 1.0) if den > 1e-12 * A * C else 0.0
+    t = (B * s + E) / C
+    if t < 0.0 or t > 1.0:
+        t = np.clip(t, 0.0, 1.0)
+        s = np.clip((B * t - D) / A, 0.0, 1.0)
+    return a0 + s * u, b0 + t * v, float(s), float(t)
+
+
+def capsule_edge_contact(axis_link, radius, pose, edge_world, edge_radius=0.0):
+    """Link capsule (axis end points ``axis_link`` in the link frame, ``radius``)
+    touching an environment edge (a capsule/cylinder of axis ``edge_world`` end
+    points in world, ``edge_radius``), e.g. the forearm object.
+
+    Returns dict: point_link (contact point on the capsule surface, link frame),
+    point_world, normal (world, from the link into the environment), gap (signed
+    surface distance, < 0 = penetration), s (position along the link axis, 0..1)."""
+    a0, a1 = (to_world(x, pose) for x in axis_link)
+    pa, pb, s, _ = closest_points_segments(a0, a1, *edge_world)
+    n = _unit(pb - pa)
+    p_w = pa + radius * n
+    gap = float(np.linalg.norm(pb - pa) - radius - edge_radius)
+    return {"point_link": to_link(p_w, pose), "point_world": p_w, "normal": n, "gap": gap, "s": s}
+
+
+def capsule_plane_contact(axis_link, radius, pose, plane_point, plane_normal, tol=1e-6):
+    """Link capsule against a plane; ``plane_normal`` points from the robot into the
+    environment (the robot is on the -n side).  The contact point is the capsule
+    surface point deepest along n; if the axis is parallel to the plane (line
+    contact) the foot of ``plane_point`` on the axis is used.  Returns the same dict
+    as capsule_edge_contact."""
+    n = _unit(plane_normal)
+    a0, a1 = (to_world(x, pose) for x in axis_link)
+    d0, d1 = n @ a0, n @ a1
+    if abs(d1 - d0) < tol:
+        u = a1 - a0
+        s = float(np.clip((np.asarray(plane_point) - a0) @ u / (u @ u), 0.0, 1.0))
+    else:
+        s = 1.0 if d1 > d0 else 0.0
+    pa = a0 + s * (a1 - a0)
+    p_w = pa + radius * n
+    gap = float(n @ (np.asarray(plane_point, float) - p_w))
+    return {"point_link": to_link(p_w, pose), "point_world": p_w, "normal": n, "gap": gap, "s": s}
