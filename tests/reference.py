@@ -146,8 +146,9 @@ class Reference:
         return out
 
 
-def rel_err(a, b):
+def rel_err(a, b, floor=1e-12):
+    """Relative error |a - b| / max(|b|, floor) (floor: the natural scale when b ~ 0)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     assert a.shape == b.shape, (a.shape, b.shape)
-    scale = max(np.linalg.norm(b), 1e-12)
+    scale = max(np.linalg.norm(b), floor)
     return np.linalg.norm(a - b) / scale

@@ -54,6 +54,11 @@ class Surface:
     mass: float = 0.5  # [kg] moving mass of the environment body (gravity compensated)
     friction: float = 0.3  # Coulomb coefficient robot-surface
     gap: float = 0.0  # [m] distance from the nominal contact (negative = preload)
+    # [N/m] tangential compliance of the surface (two slide joints across n); None = rigid.
+    # With stiction at a rigid surface the force loops would see an unbounded stiffness
+    # through the friction of the other contacts (see experiment notes).
+    tangential_stiffness: float | None = None
+    tangential_damping_ratio: float = 0.7
 
     def damping_value(self) -> float:
         if self.damping is not None:
@@ -176,6 +181,15 @@ class Scene:
         body = spec.worldbody.add_body(name=name, pos=point, gravcomp=1.0)
         body.add_joint(name=f"{name}_mount", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=n,
                        stiffness=[surf.stiffness, 0, 0], damping=[surf.damping_value(), 0, 0])
+        if surf.tangential_stiffness is not None:
+            kt = float(surf.tangential_stiffness)
+            bt = float(surf.tangential_damping_ratio * 2.0 * np.sqrt(kt * surf.mass))
+            t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+            t1 /= np.linalg.norm(t1)
+            t2 = np.cross(n, t1)
+            for i, t in enumerate((t1, t2)):
+                body.add_joint(name=f"{name}_tangent{i + 1}", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=t,
+                               stiffness=[kt, 0, 0], damping=[bt, 0, 0])
         body.mass = surf.mass
         body.inertia = [1e-3, 1e-3, 1e-3]
         body.explicitinertial = True
