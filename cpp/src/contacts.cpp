@@ -64,17 +64,18 @@ void checkControllability(const RobotModel& model, const std::vector<Contact>& c
     }
     return true;
   };
+  // Allocation-free unless it fails (it runs when contacts are switched on between cycles).
   for (const auto& c : contacts) {
     if (!c.active) continue;
     const Link& L = model.links()[c.link];
     int rows = 0;
-    std::string names;
-    for (const auto& o : contacts) {
-      if (!o.active || !subset(model.links()[o.link].support, L.support)) continue;
-      rows += o.rows();
-      names += (names.empty() ? "" : ", ") + o.name;
-    }
+    for (const auto& o : contacts)
+      if (o.active && subset(model.links()[o.link].support, L.support)) rows += o.rows();
     if (rows > static_cast<int>(L.support.size())) {
+      std::string names;
+      for (const auto& o : contacts)
+        if (o.active && subset(model.links()[o.link].support, L.support))
+          names += (names.empty() ? "" : ", ") + o.name;
       std::ostringstream os;
       os << "contacts [" << names << "] put " << rows << " rows on link '" << L.name
          << "' and the links before it, but only " << L.support.size()

@@ -1,0 +1,115 @@
+"""Command line: ``multicontact run SCENARIO``, ``multicontact reproduce``,
+``multicontact design [args]``.
+
+User errors (bad scenario, missing file, invalid controller set-up) print one line
+on stderr and exit with status 2, without a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+PAPER = ["paper_4_1", "paper_4_2_static", "paper_4_2_moving"]
+
+
+def _json_default(o):
+    import numpy as np
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(type(o))
+
+
+def run_one(scenario, out: Path | None, duration=None, progress=True, figures=True):
+    import numpy as np
+    from multicontact.experiment import run_scenario
+    from multicontact.metrics import compute_metrics
+    from multicontact.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    out = Path(out) if out is not None else Path("results") / sc.name
+    res = run_scenario(sc, duration=duration, progress=progress)
+    out.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(out / "log.npz", **res.log)
+    met = compute_metrics(res.log)
+    met["speed"] = {"sim_time_s": res.sim_time, "wall_time_s": res.wall_time, "sim_over_wall": res.speed}
+    met["scenario"] = {"name": sc.name, "file": sc.path, "description": sc.description}
+    (out / "metrics.json").write_text(json.dumps(met, indent=2, default=_json_default))
+    if figures:
+        from multicontact.plots import make_figures
+        make_figures(res.log, out / "figures", title=sc.name)
+    print(f"{sc.name}: wrote {out}/ (log.npz, metrics.json, figures/)  "
+          f"simulated {res.sim_time:.2f} s in {res.wall_time:.2f} s wall = {res.speed:.1f}x real time")
+    return met
+
+
+def summary_markdown(results: dict) -> str:
+    lines = ["# multicontact: paper experiments (Park & Khatib 2008, section 4)", "",
+             "Forces positive = robot pushes. Settling: 2 % band (or 3 std of the steady ripple) "
+             "on the true normal force; designed 0.23 s.", ""]
+    for name, met in results.items():
+        lines += [f"## {name}", "", met["scenario"]["description"], "",
+                  "| contact | step | settling [s] (design) | overshoot [%] | ss error true [N] | ss error meas. [N] | coupling peak on others [N] |",
+                  "|---|---|---|---|---|---|---|"]
+        for c, cm in met["contacts"].items():
+            for s in cm["steps"]:
+                cp = ", ".join(f"{k} {v:.2f}" for k, v in s["coupling_peak"].items())
+                lines.append(f"| {c} | {s['from']:.0f}->{s['to']:.0f} N @ {s['t']:.1f} s | {s['settling_time']:.3f} "
+                             f"({s['designed_settling_time']:.2f}) | {s['overshoot_pct']:.1f} | {s['ss_error_true']:+.2f} | "
+                             f"{s['ss_error_measured']:+.2f} | {cp} |")
+        lines += ["", "| contact | contact loss [%] | min true force [N] | RMS error moving [N] | R static [N^2] | R moving [N^2] | contact travel [mm] |",
+                  "|---|---|---|---|---|---|---|"]
+        for c, cm in met["contacts"].items():
+            rm = cm.get("rms_error_moving", float("nan"))
+            lines.append(f"| {c} | {100 * cm['contact_loss_fraction']:.2f} | {cm['min_true_force']:.2f} | {rm:.2f} | "
+                         f"{cm['R_static']:.2f} | {cm.get('R_moving', float('nan')):.2f} | {1000 * cm['contact_travel']:.1f} |")
+        lines += ["", "| task row | RMS error | max error | while |", "|---|---|---|---|"]
+        for n, tm in met["tasks"].items():
+            lines.append(f"| {n} | {tm['rms_error']:.2e} | {tm['max_error']:.2e} | {tm['while']} |")
+        sp = met["speed"]
+        lines += ["", f"Speed: {sp['sim_time_s']:.1f} s simulated in {sp['wall_time_s']:.1f} s wall "
+                  f"({sp['sim_over_wall']:.1f}x real time).", ""]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["design"]:
+        from multicontact.force_control.report import main as design_main
+        return design_main(argv[1:]) or 0
+    ap = argparse.ArgumentParser(prog="multicontact", description="Multiple contact control (Park & Khatib 2008)")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run", help="run one scenario (TOML file or shipped name)")
+    r.add_argument("scenario")
+    r.add_argument("-o", "--out", type=Path, default=None, help="output folder (default results/<name>)")
+    r.add_argument("--duration", type=float, default=None, help="override the scenario duration [s]")
+    r.add_argument("--no-figures", action="store_true")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    p = sub.add_parser("reproduce", help="all paper experiments into one results folder")
+    p.add_argument("-o", "--out", type=Path, default=Path("results"))
+    p.add_argument("--duration", type=float, default=None)
+    p.add_argument("--quiet", action="store_true")
+    sub.add_parser("design", help="force-controller design report (multicontact.force_control.report)")
+    a = ap.parse_args(argv)
+    from multicontact.scenario import ScenarioError
+    try:
+        if a.cmd == "run":
+            run_one(a.scenario, a.out, a.duration, progress=not a.quiet, figures=not a.no_figures)
+        else:
+            results = {}
+            for name in PAPER:
+                results[name] = run_one(name, a.out / name, a.duration, progress=not a.quiet)
+            a.out.mkdir(parents=True, exist_ok=True)
+            (a.out / "summary.md").write_text(summary_markdown(results))
+            sim = sum(m["speed"]["sim_time_s"] for m in results.values())
+            wall = sum(m["speed"]["wall_time_s"] for m in results.values())
+            print(f"wrote {a.out / 'summary.md'}; total simulated {sim:.1f} s in {wall:.1f} s wall = {sim / wall:.1f}x real time")
+    except (ScenarioError, FileNotFoundError, ValueError) as e:
+        print(f"multicontact: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,226 @@
+"""Closed-loop experiment: MuJoCo plant (simulation/) + the C++ multi-contact
+controller, built from a :class:`~multicontact.scenario.Scenario`.
+
+Per servo cycle (500 Hz): read q, qd and the noisy F/T sensors; re-estimate the
+sliding contacts' points and normals from geometry (forearm capsule vs the
+object's edge; spherical tool tips: centre + radius n); project the measured
+wrenches on the normals; ``ctrl.update``; ``plant.step(tau)`` (applied one period
+late, zero-order hold).  Every signal is logged into numpy arrays.
+"""
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+import multicontact as mc
+from multicontact.force_control import design_aob, design_pi, make_aob, make_pi, make_state_feedback
+from multicontact.scenario import TIP_CENTRES, Scenario, ScenarioError, validate_against_robot
+from multicontact.simulation import (FOREARM_AXIS_LINK3, FOREARM_RADIUS, Q_NOMINAL, TIP_RADIUS, Plant,
+                                     SceneConfig, Surface, sensors)
+from multicontact.simulation import contact_geometry as cg
+
+H = 0.002
+
+
+def _scaled_robot_file(path: str, scale: float) -> str:
+    """Copy of an MJCF with all masses and inertias scaled (controller-side model error)."""
+    spec = mujoco.MjSpec.from_file(path)
+    for b in spec.bodies:
+        if b.mass > 0:
+            b.mass = b.mass * scale
+            b.inertia = np.asarray(b.inertia) * scale
+            b.fullinertia = np.asarray(b.fullinertia) * scale
+    out = Path(tempfile.mkdtemp(prefix="mc_model_")) / Path(path).name
+    out.write_text(spec.to_xml())
+    return str(out)
+
+
+@dataclass
+class RunResult:
+    scenario: Scenario
+    log: dict
+    wall_time: float
+    sim_time: float
+
+    @property
+    def speed(self) -> float:
+        return self.sim_time / max(self.wall_time, 1e-9)
+
+
+class Experiment:
+    def __init__(self, sc: Scenario, duration: float | None = None):
+        self.sc = sc
+        self.duration = float(duration if duration is not None else sc.duration)
+        try:
+            path = mc.model_path(sc.robot)
+        except FileNotFoundError as e:
+            raise ScenarioError(sc.path, "robot", str(e)) from None
+        robot = mc.RobotModel.from_file(path)
+        validate_against_robot(sc, robot)
+        if sc.inertia_scale != 1.0:
+            robot = mc.RobotModel.from_file(_scaled_robot_file(path, sc.inertia_scale))
+        self.robot = robot
+        q_nom = np.array(sc.q0 if sc.q0 is not None else Q_NOMINAL + np.asarray(sc.q0_offset), float)
+        surf = {n: Surface(stiffness=s.stiffness, damping_ratio=s.damping_ratio, mass=s.mass, friction=s.friction,
+                           gap=s.gap, tangential_stiffness=s.tangential_stiffness)
+                for n, s in sc.environments.items()}
+        cfg = SceneConfig(table=surf.get("table"), board=surf.get("board"), forearm_object=surf.get("forearm_object"),
+                          q_nominal=q_nom, joint_viscous=sc.joint_viscous, joint_coulomb=sc.joint_coulomb,
+                          forearm_contact_y=sc.forearm_contact_y, robot_xml=Path(path))
+        self.plant = Plant(cfg, delay_steps=sc.delay_steps, noise_variance=sc.noise_variance)
+        self.ctrl = ctrl = mc.Controller(robot)
+        self.names = [c.name for c in sc.contacts]
+        self.fcs = []
+        for c in sc.contacts:
+            env = self.plant.envs[c.environment]
+            g = self._geometry(c)
+            ctrl.add_point_contact(c.name, c.link, g[0], g[1])
+            if c.controller == "pi":
+                fc = make_pi(design_pi(c.model_stiffness, H, settling_time=c.settling_time))
+            else:
+                d = design_aob(c.settling_time, c.model_stiffness, H)
+                fc = (make_aob if c.controller == "aob" else make_state_feedback)(d, window=c.window)
+            ctrl.set_force_controller(c.name, 0, fc)
+            self.fcs.append(fc)
+            del env
+        q0, _ = self.plant.state()
+        self.task_x0 = {}
+        for t in sc.tasks:
+            if t.type == "orientation":
+                ctrl.add_orientation_task(t.name, t.link, t.kp, t.kd)
+                R0 = self.plant.body_pose(t.link)[1]
+                ctrl.set_orientation_reference(t.name, R0)
+                self.task_x0[t.name] = R0
+            elif t.type == "joint":
+                ctrl.add_joint_task(t.name, [t.joint], t.kp, t.kd)
+                j = list(robot.joint_names).index(t.joint)
+                self.task_x0[t.name] = np.array([q0[j]])
+            else:
+                if t.contact:
+                            c = sc.contacts[self.names.index(t.contact)]
+                            link, point = c.link, self._geometry(c)[0]
+                            t.link = link
+                else:
+                    link, point = t.link, np.asarray(t.point, float)
+                axes = np.asarray(t.axes, float)
+                axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+                if t.contact and t.link == "link3" and np.allclose(axes, 0):
+                    pass
+                ctrl.add_point_task(t.name, link, point, axes, t.kp, t.kd)
+                pw = cg.to_world(point, self.plant.body_pose(link))
+                self.task_x0[t.name] = axes @ pw
+                ctrl.set_task_reference(t.name, self.task_x0[t.name])
+                t._axes, t._point, t._link = axes, point, link
+        ctrl.set_posture(q0, sc.posture_kp, sc.posture_kd)
+        self.rng = np.random.default_rng(sc.seed)
+
+    # ------------------------------------------------------------------ geometry
+    def _geometry(self, c):
+        """(point in link frame, normal world) of contact c from the current plant state."""
+        env = self.plant.envs[c.environment]
+        pose = self.plant.body_pose(c.link)
+        if c.environment == "forearm_object":
+            shift = 0.0 * env.normal  # the controller does not know the mount deflection
+            g = cg.capsule_edge_contact(FOREARM_AXIS_LINK3, FOREARM_RADIUS, pose, [p + shift for p in env.edge],
+                                        env.edge_radius)
+            return g["point_link"], g["normal"], g["point_world"]
+        pl, pw = cg.sphere_tip_contact(TIP_CENTRES[c.environment], TIP_RADIUS, env.normal, pose)
+        return pl, env.normal, pw
+
+    # ------------------------------------------------------------------ loop
+    def run(self, progress: bool = False) -> RunResult:
+        sc, plant, ctrl = self.sc, self.plant, self.ctrl
+        N = int(round(self.duration / H))
+        m, nt = len(self.names), len(sc.tasks)
+        task_rows = [len(t.axes) if t.type == "point" else (3 if t.type == "orientation" else 1) for t in sc.tasks]
+        K = int(sum(task_rows))
+        L = {k: np.zeros((N,) + s) for k, s in dict(
+            t=(), q=(6,), qd=(6,), tau=(6,), f_desired=(m,), f_measured=(m,), f_true=(m,), f_hat=(m,),
+            R=(m,), active_state=(m,), contact_point=(m, 3), normal=(m, 3), task_ref=(K,), task_actual=(K,),
+            task_error=(K,), moving=(), status=(), ncontacts=(m,)).items()}
+        envs = [plant.envs[c.environment] for c in sc.contacts]
+        mj_m, mj_d = plant.model, plant.data
+        env_gid = [mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_GEOM, e.geom) for e in envs]
+        fm = np.zeros(m)
+        fd = np.zeros(m)
+        wall0 = time.perf_counter()
+        tick = max(1, N // 50)
+        for k in range(N):
+            t = k * H
+            y = plant.measure(self.rng)
+            q, qd = y["q"], y["qd"]
+            for i, c in enumerate(sc.contacts):
+                pl, n, pw = self._geometry(c)
+                ctrl.set_contact_geometry(c.name, pl, n)
+                w = y["wrist_wrench"] if c.environment in ("table", "board") else y[f"{c.environment}_wrench"]
+                fm[i] = float(w[:3] @ n)
+                fd[i] = c.command(t)[0]
+                L["contact_point"][k, i] = pw
+                L["normal"][k, i] = n
+            moving = False
+            r = 0
+            for t_, nr in zip(sc.tasks, task_rows):
+                v, vd, va = t_.command(t)
+                moving |= t_.command.moving(t)
+                if t_.type == "joint":
+                    x0 = self.task_x0[t_.name]
+                    ctrl.set_task_reference(t_.name, x0 + v, np.array([vd]), np.array([va]))
+                    L["task_ref"][k, r] = x0[0] + v
+                    L["task_actual"][k, r] = q[list(self.robot.joint_names).index(t_.joint)]
+                elif t_.type == "point":
+                    x0 = self.task_x0[t_.name]
+                    if t_.contact:  # the point task follows the re-estimated contact point
+                        c = sc.contacts[self.names.index(t_.contact)]
+                        ctrl.set_task_reference(t_.name, x0 + v, np.full(nr, vd), np.full(nr, va))
+                    else:
+                        ctrl.set_task_reference(t_.name, x0 + v, np.full(nr, vd), np.full(nr, va))
+                    L["task_ref"][k, r:r + nr] = x0 + v
+                    L["task_actual"][k, r:r + nr] = t_._axes @ cg.to_world(t_._point, plant.body_pose(t_._link))
+                else:
+                    R = plant.body_pose(t_.link)[1]
+                    Rd = self.task_x0[t_.name]
+                    # rotation error vector (world) as actual, reference 0
+                    E = Rd.T @ R
+                    ang = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]]) * 0.5
+                    L["task_actual"][k, r:r + 3] = Rd @ ang
+                r += nr
+            s = ctrl.update(q, qd, fm, fd)
+            L["t"][k] = t
+            L["q"][k], L["qd"][k], L["tau"][k] = q, qd, ctrl.tau
+            L["f_desired"][k], L["f_measured"][k] = fd, fm
+            L["f_hat"][k] = ctrl.f_hat
+            L["task_error"][k] = ctrl.task_error if K else 0.0
+            L["status"][k] = s
+            L["moving"][k] = moving
+            for i, fc in enumerate(self.fcs):
+                if hasattr(fc, "R"):
+                    L["R"][k, i], L["active_state"][k, i] = fc.R, fc.active_state
+            # ground truth at the same instant as the measurement (noise free sensor under each surface)
+            for i, e in enumerate(envs):
+                W = sensors.environment_wrench(mj_m, mj_d, e)
+                L["f_true"][k, i] = float(W[:3] @ L["normal"][k, i])
+                L["ncontacts"][k, i] = sum(1 for j in range(mj_d.ncon) if env_gid[i] in (mj_d.contact[j].geom1, mj_d.contact[j].geom2))
+            plant.step(ctrl.tau)
+            if progress and (k % tick == 0 or k == N - 1):
+                frac = (k + 1) / N
+                bar = "#" * int(40 * frac)
+                sys.stderr.write(f"\r{sc.name} [{bar:<40}] {100 * frac:5.1f}%  t = {t + H:6.2f} s")
+                sys.stderr.flush()
+        wall = time.perf_counter() - wall0
+        if progress:
+            sys.stderr.write("\n")
+        L["contact_names"] = np.array(self.names)
+        L["task_names"] = np.array([f"{t.name}[{j}]" for t, nr in zip(sc.tasks, task_rows) for j in range(nr)])
+        L["designed_settling_time"] = np.array([c.settling_time for c in sc.contacts])
+        L["noise_variance"] = np.array(sc.noise_variance)
+        return RunResult(sc, L, wall, N * H)
+
+
+def run_scenario(sc: Scenario, duration: float | None = None, progress: bool = False) -> RunResult:
+    return Experiment(sc, duration).run(progress=progress)

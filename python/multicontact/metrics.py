@@ -1,0 +1,82 @@
+"""Metrics of a logged experiment (experiment.py log dict / log.npz).
+
+Per step of a contact's force command (an edge of its square wave):
+  settling_time  2 % settling of the TRUE normal force (sensor under the surface,
+                 noise free): last time |f - f_final| (f_final = mean of the segment's last 30 %) leaves max(2 % of |step|, 3 std
+                 of f over the segment's last 30 %) — with sensor noise in the loop a
+                 pure 2 % band (0.2 N for 10 N) is below the force ripple the noise causes.
+  overshoot      % of the step size beyond the final value.
+  ss_error       mean(f_true - f_d) and mean(f_measured - f_d) over the segment's last 30 %.
+  coupling_peak  largest |f_true - f_d| of every other contact within 0.5 s of the edge.
+Per contact: force RMS error (true) while a motion command moves; loss of contact
+(fraction of samples with no MuJoCo contact); on-line variance estimate R mean while
+static vs while moving.  Per motion task row: RMS and max tracking error while moving.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def step_edges(t, fd, tol=1e-9):
+    d = np.abs(np.diff(fd)) > tol
+    return [int(i) + 1 for i in np.where(d)[0]]
+
+
+def step_metrics(t, fd, f, i0, i1, band_frac=0.02):
+    f0, f1 = fd[i0 - 1], fd[i0]
+    step = f1 - f0
+    seg = f[i0:i1]
+    tail = seg[int(0.7 * len(seg)):]
+    band = max(band_frac * abs(step), 3.0 * float(np.std(tail)))
+    final = float(np.mean(tail))  # settling towards the final value (ss error reported separately)
+    out = np.abs(seg - final) > band
+    idx = np.where(out)[0]
+    ts = float(t[i0 + idx[-1] + 1] - t[i0]) if len(idx) and idx[-1] + 1 < len(seg) else (0.0 if not len(idx) else float("nan"))
+    over = (np.max((seg - final) * np.sign(step))) / abs(step) * 100.0
+    return {"t": float(t[i0]), "from": float(f0), "to": float(f1), "settling_time": ts, "band": band,
+            "overshoot_pct": float(max(0.0, over)), "ss_error_true": float(np.mean(tail - f1))}
+
+
+def compute_metrics(L: dict) -> dict:
+    t = L["t"]
+    names = [str(x) for x in L["contact_names"]]
+    fd, ft, fm = L["f_desired"], L["f_true"], L["f_measured"]
+    moving = L["moving"].astype(bool)
+    ts_design = L["designed_settling_time"]
+    res = {"contacts": {}, "tasks": {}}
+    win = int(round(0.5 / (t[1] - t[0]))) if len(t) > 1 else 1
+    for j, n in enumerate(names):
+        edges = step_edges(t, fd[:, j])
+        bounds = edges + [len(t)]
+        steps = []
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            if b - a < 10:
+                continue
+            s = step_metrics(t, fd[:, j], ft[:, j], a, b)
+            tail = slice(a + int(0.7 * (b - a)), b)
+            s["ss_error_measured"] = float(np.mean(fm[tail, j] - fd[tail, j]))
+            s["coupling_peak"] = {o: float(np.max(np.abs(ft[a:a + win, k] - fd[a:a + win, k])))
+                                  for k, o in enumerate(names) if k != j}
+            s["designed_settling_time"] = float(ts_design[j])
+            steps.append(s)
+        c = {"steps": steps}
+        after = t > min(0.5, 0.5 * t[-1])
+        c["contact_loss_fraction"] = float(np.mean(L["ncontacts"][after, j] == 0))
+        c["min_true_force"] = float(np.min(ft[after, j]))
+        if moving.any():
+            c["rms_error_moving"] = float(np.sqrt(np.mean((ft[moving, j] - fd[moving, j]) ** 2)))
+            c["R_moving"] = float(np.mean(L["R"][moving & after, j]))
+        static = (~moving) & after
+        c["R_static"] = float(np.mean(L["R"][static, j])) if static.any() else float("nan")
+        p = L["contact_point"][:, j]
+        c["contact_travel"] = float(np.max(np.linalg.norm(p - p[0], axis=1)))
+        res["contacts"][n] = c
+    for r, n in enumerate([str(x) for x in L["task_names"]]):
+        e = L["task_error"][:, r]
+        sel = moving if moving.any() else (t > min(0.5, 0.5 * t[-1]))
+        res["tasks"][n] = {"rms_error": float(np.sqrt(np.mean(e[sel] ** 2))), "max_error": float(np.max(np.abs(e[sel]))),
+                           "while": "moving" if moving.any() else "static"}
+    settle = [s["settling_time"] for c in res["contacts"].values() for s in c["steps"]]
+    res["summary"] = {"median_settling_time": float(np.nanmedian(settle)) if settle else float("nan"),
+                      "max_settling_time": float(np.nanmax(settle)) if settle else float("nan")}
+    return res

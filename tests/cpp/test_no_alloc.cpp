@@ -1,0 +1,139 @@
+// Zero heap allocations per servo cycle (issue 5): every malloc/new in the process is
+// counted (glibc's allocator is interposed below) while the controller runs many cycles
+// with changing states, sliding contact points, contacts switched off and on, rejected
+// (NaN) measurements, a non-finite state and a rank-deficient contact set.
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <new>
+
+#include "setups.hpp"
+
+extern "C" {
+void* __libc_malloc(size_t);
+void* __libc_calloc(size_t, size_t);
+void* __libc_realloc(void*, size_t);
+void* __libc_memalign(size_t, size_t);
+void __libc_free(void*);
+}
+
+static std::atomic<long> g_allocs{0};
+static std::atomic<bool> g_counting{false};
+static inline void count() {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
+}
+
+extern "C" {
+void* malloc(size_t n) { count(); return __libc_malloc(n); }
+void* calloc(size_t a, size_t b) { count(); return __libc_calloc(a, b); }
+void* realloc(void* p, size_t n) { count(); return __libc_realloc(p, n); }
+void free(void* p) { __libc_free(p); }
+void* memalign(size_t a, size_t n) { count(); return __libc_memalign(a, n); }
+void* aligned_alloc(size_t a, size_t n) { count(); return __libc_memalign(a, n); }
+int posix_memalign(void** p, size_t a, size_t n) {
+  count();
+  *p = __libc_memalign(a, n);
+  return *p ? 0 : 12;
+}
+}
+void* operator new(size_t n) {
+  count();
+  if (void* p = __libc_malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete[](void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, size_t) noexcept { __libc_free(p); }
+void operator delete[](void* p, size_t) noexcept { __libc_free(p); }
+
+using namespace multicontact;
+
+static int failures = 0;
+
+static void check(const char* what, long allocs, long cycles) {
+  std::printf("%-58s %6ld cycles  %ld heap allocations\n", what, cycles, allocs);
+  if (allocs != 0) ++failures;
+}
+
+template <class Body>
+static void counted(const char* what, long cycles, Body body) {
+  g_allocs = 0;
+  g_counting = true;
+  for (long k = 0; k < cycles; ++k) body(k);
+  g_counting = false;
+  check(what, g_allocs.load(), cycles);
+}
+
+int main() {
+  // sanity: the counter sees allocations
+  g_allocs = 0;
+  g_counting = true;
+  volatile double* probe = new double[8];
+  Eigen::VectorXd probe2(100);
+  g_counting = false;
+  delete[] probe;
+  if (g_allocs.load() < 2) {
+    std::printf("allocation counter is not working\n");
+    return 2;
+  }
+
+  auto a = mcbench::puma(MULTICONTACT_MODELS_DIR, 64);
+  auto b = mcbench::humanoid(MULTICONTACT_MODELS_DIR, 64);
+  const std::string board = "board", head = "head";
+  const int forearm = a.ctrl->contactIndex("forearm");
+
+  // the first cycle of a fresh controller is not special
+  counted("PUMA560: states, sliding forearm contact, NaN y, off/on", 3000, [&](long k) {
+    Controller& c = *a.ctrl;
+    const size_t i = k % a.q.size();
+    c.setContactGeometry(forearm, Vector3d(0.06, 0.15 + 0.0001 * (k % 500), 0.15),
+                         Vector3d(-1, 0.001 * (k % 7), -1).normalized(), Vector3d::UnitX(), Vector3d::UnitY());
+    if (k % 200 == 100) c.setContactActive(board, false);
+    if (k % 200 == 150) c.setContactActive(board, true);
+    const int m = c.contactRows();
+    auto fm = a.f_measured.head(m);
+    auto fd = a.f_desired.head(m);
+    a.f_measured(0) = (k % 97 == 0) ? std::nan("") : 5.0 + 0.01 * (k % 13);
+    c.update(a.q[i], a.v[i], fm, fd);
+  });
+  a.f_measured(0) = 5.0;
+
+  counted("PUMA560: non-finite state, compute_torques", 200, [&](long k) {
+    VectorXd& q = a.q[k % a.q.size()];
+    const double keep = q(1);
+    if (k % 2) q(1) = std::nan("");
+    a.ctrl->computeTorques(q, a.v[0], a.f_measured, a.f_desired);
+    q(1) = keep;
+  });
+
+  counted("humanoid31: states, head contact off/on", 2000, [&](long k) {
+    Controller& c = *b.ctrl;
+    if (k % 100 == 30) c.setContactActive(head, false);
+    if (k % 100 == 60) c.setContactActive(head, true);
+    const int m = c.contactRows();
+    c.update(b.q[k % b.q.size()], b.v[k % b.v.size()], b.f_measured.head(m), b.f_desired.head(m));
+  });
+
+  // rank-deficient: the left forearm contact made parallel to ... itself at the hand
+  auto d = mcbench::puma(MULTICONTACT_MODELS_DIR, 16);
+  d.ctrl->addContact("table2", ContactType::Point, "link6", Vector3d(0, 0, 0.165), Vector3d(0, 0, -1));
+  d.ctrl->setForceController("table2", 0, mcbench::makeAob(6000));
+  VectorXd fm = VectorXd::Constant(4, 5.0), fd = VectorXd::Constant(4, 10.0);
+  d.ctrl->update(d.q[0], d.v[0], fm, fd);
+  const bool deficient = d.ctrl->data().status & kContactRankDeficient;
+  counted("PUMA560: parallel contacts (damped inverse path)", 500, [&](long k) {
+    d.ctrl->update(d.q[k % d.q.size()], d.v[k % d.v.size()], fm, fd);
+  });
+  d.ctrl->setRankStrategy(RankStrategy::DropRows, RankStrategy::DropRows);
+  counted("PUMA560: parallel contacts (drop-rows path)", 500, [&](long k) {
+    d.ctrl->update(d.q[k % d.q.size()], d.v[k % d.v.size()], fm, fd);
+  });
+  if (!deficient) {
+    std::printf("the rank-deficient case was not rank deficient\n");
+    ++failures;
+  }
+  std::printf(failures ? "FAILED\n" : "OK: zero heap allocations per cycle\n");
+  return failures ? 1 : 0;
+}

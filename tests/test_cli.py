@@ -1,0 +1,35 @@
+"""Command line: user errors exit 2 without traceback; run writes log, metrics, figures."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).parents[1]
+ENV = dict(os.environ, PYTHONPATH=str(ROOT / "python"), MPLBACKEND="Agg")
+
+
+def _cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "multicontact.cli", *args], capture_output=True, text=True,
+                          env=ENV, cwd=cwd or ROOT, timeout=300)
+
+
+def test_bad_scenario_exit_2(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text((ROOT / "python/multicontact/scenarios/paper_4_1.toml").read_text().replace(
+        "stiffness = 6000.0", "stiffness = -1.0", 1))
+    r = _cli("run", str(p))
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr and "environment.table.stiffness" in r.stderr and str(p) in r.stderr
+    r = _cli("run", str(tmp_path / "missing.toml"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "not found" in r.stderr
+
+
+def test_run_writes_outputs(tmp_path):
+    r = _cli("run", "paper_4_1", "--duration", "0.4", "-o", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    assert "real time" in r.stdout
+    m = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert m["speed"]["sim_over_wall"] > 0
+    assert (tmp_path / "o" / "log.npz").exists()
+    assert {f.name for f in (tmp_path / "o" / "figures").iterdir()} >= {"forces.png", "motion.png", "variance.png"}

@@ -1,0 +1,62 @@
+"""Scenario files: shipped ones load; bad input gives errors naming file and key."""
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "python"))
+from multicontact.scenario import ScenarioError, load_scenario, shipped_scenarios  # noqa: E402
+
+SHIPPED = Path(__file__).parents[1] / "python" / "multicontact" / "scenarios"
+
+
+def test_shipped_load():
+    names = {p.stem for p in shipped_scenarios()}
+    assert {"paper_4_1", "paper_4_2_static", "paper_4_2_moving"} <= names
+    sc = load_scenario("paper_4_2_moving")
+    assert [c.name for c in sc.contacts] == ["forearm", "table", "board"]
+    assert sc.tasks[1].command.type == "sinusoid"
+
+
+def _bad(tmp_path, old, new, name="paper_4_1"):
+    text = (SHIPPED / f"{name}.toml").read_text()
+    assert old in text
+    p = tmp_path / "bad.toml"
+    p.write_text(text.replace(old, new, 1))
+    return p
+
+
+def test_negative_stiffness(tmp_path):
+    p = _bad(tmp_path, "stiffness = 6000.0", "stiffness = -6000.0")
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(p)
+    assert str(p) in str(e.value) and "environment.table.stiffness" in str(e.value) and "> 0" in str(e.value)
+
+
+def test_unknown_key(tmp_path):
+    p = _bad(tmp_path, "seed = 1", "seed = 1\nsed = 2")
+    with pytest.raises(ScenarioError, match=r"\[sed\] unknown key"):
+        load_scenario(p)
+
+
+def test_unreadable_file(tmp_path):
+    with pytest.raises(ScenarioError, match="file not found"):
+        load_scenario(tmp_path / "nope.toml")
+    p = tmp_path / "broken.toml"
+    p.write_text("name = [")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        load_scenario(p)
+
+
+def test_unknown_link(tmp_path):
+    from multicontact.experiment import Experiment
+    p = _bad(tmp_path, 'link = "link6"\nmodel_stiffness', 'link = "link9"\nmodel_stiffness')
+    sc = load_scenario(p)
+    with pytest.raises(ScenarioError, match=r"contacts\[0\]\.link.*unknown link 'link9'"):
+        Experiment(sc, duration=0.01)
+
+
+def test_bad_command(tmp_path):
+    p = _bad(tmp_path, 'type = "sinusoid"', 'type = "sawtooth"')
+    with pytest.raises(ScenarioError, match=r"tasks\[1\]\.command\.type"):
+        load_scenario(p)
