@@ -45,6 +45,7 @@ add_library(multicontact STATIC
   cpp/src/robot_model.cpp
   cpp/src/robot_parsers.cpp
   cpp/src/linalg.cpp
+  cpp/src/tree_factorization.cpp
   cpp/src/contacts.cpp
   cpp/src/contact_space.cpp
   cpp/src/motion_tasks.cpp

@@ -11,6 +11,8 @@
 #include <optional>
 #include <nanobind/stl/optional.h>
 
+#include <Eigen/Cholesky>
+
 #include "multicontact/controller.hpp"
 
 namespace nb = nanobind;
@@ -81,13 +83,29 @@ VectorXd gains(const VectorXd& g, int k, const char* what) {
   return g;
 }
 
+// Inspection only (allocates): Jbar_c = A^-1 J_c^T Lambda_c (eq. 7) and
+// Jbar_mc = A^-1 J_m^T Lambda_mc (eq. 20), which the servo loop never forms.
+MatrixXd jbarC(const Controller& c) {
+  const auto& d = c.data();
+  const int m = d.contact.m;
+  const MatrixXd X = d.robot.A.llt().solve(MatrixXd(d.contact.Jc.topRows(m).transpose()));
+  return X * d.contact.Lambda.topLeftCorner(m, m);
+}
+
+MatrixXd jbarM(const Controller& c) {
+  const auto& d = c.data();
+  const int k = d.motion.k;
+  const MatrixXd Y = d.robot.A.llt().solve(MatrixXd(d.motion.Jm.topRows(k).transpose()));
+  return Y * d.motion.Lambda.topLeftCorner(k, k);
+}
+
 // p_c = Jbar_c^T g and mu_c = Jbar_c^T b - Lambda_c J_c_dot q_dot, for inspection.
 std::pair<VectorXd, VectorXd> muP(Controller& c) {
   ControllerData& d = c.data();
   const int m = d.contact.m;
   VectorXd g(c.robot().nv());
   computeGravity(c.robot(), d.robot, d.robot.q, g);
-  const MatrixXd Jbar = d.contact.Jbar.leftCols(m);
+  const MatrixXd Jbar = jbarC(c);
   VectorXd p = Jbar.transpose() * g;
   VectorXd mu = Jbar.transpose() * (d.robot.h - g) -
                 d.contact.Lambda.topLeftCorner(m, m) * d.contact.Jc_dot_qdot.head(m);
@@ -99,7 +117,7 @@ std::pair<VectorXd, VectorXd> muPm(Controller& c) {
   const int k = d.motion.k;
   VectorXd g(c.robot().nv());
   computeGravity(c.robot(), d.robot, d.robot.q, g);
-  const MatrixXd JbarT = d.motion.Lambda.topLeftCorner(k, k) * d.motion.Y.leftCols(k).transpose();
+  const MatrixXd JbarT = jbarM(c).transpose();
   VectorXd p = JbarT * g;
   VectorXd mu = JbarT * (d.robot.h - g) -
                 d.motion.Lambda.topLeftCorner(k, k) * d.motion.Jm_dot_qdot.head(k);
@@ -355,12 +373,11 @@ void bind_core(nb::module_& m) {
         const auto& s = c.data().contact; return MatrixXd(s.Lambda_inv.topLeftCorner(s.m, s.m)); })
       .def_prop_ro("Lambda_c", [](const Controller& c) {
         const auto& s = c.data().contact; return MatrixXd(s.Lambda.topLeftCorner(s.m, s.m)); })
-      .def_prop_ro("Jbar_c", [](const Controller& c) {
-        const auto& s = c.data().contact; return MatrixXd(s.Jbar.leftCols(s.m)); })
+      .def_prop_ro("Jbar_c", &jbarC, "Jbar_c = A^-1 J_c^T Lambda_c (eq. 7, transposed)")
       .def_prop_ro("Nc_T", [](const Controller& c) {
         const auto& s = c.data().contact;
         const int n = c.robot().nv();
-        return MatrixXd(MatrixXd::Identity(n, n) - s.Jc.topRows(s.m).transpose() * s.Jbar.leftCols(s.m).transpose());
+        return MatrixXd(MatrixXd::Identity(n, n) - s.Jc.topRows(s.m).transpose() * jbarC(c).transpose());
       }, "N_c^T = I - J_c^T Jbar_c^T (eq. 8)")
       .def_prop_ro("mu_c", [](Controller& c) { return muP(c).first; })
       .def_prop_ro("p_c", [](Controller& c) { return muP(c).second; })
@@ -378,10 +395,7 @@ void bind_core(nb::module_& m) {
         const auto& s = c.data().motion; return MatrixXd(s.Lambda_inv.topLeftCorner(s.k, s.k)); })
       .def_prop_ro("Lambda_mc", [](const Controller& c) {
         const auto& s = c.data().motion; return MatrixXd(s.Lambda.topLeftCorner(s.k, s.k)); })
-      .def_prop_ro("Jbar_mc", [](const Controller& c) {
-        const auto& s = c.data().motion;
-        return MatrixXd(s.Y.leftCols(s.k) * s.Lambda.topLeftCorner(s.k, s.k));
-      }, "Jbar_mc = A^-1 J_m^T Lambda_mc (eq. 20, transposed)")
+      .def_prop_ro("Jbar_mc", &jbarM, "Jbar_mc = A^-1 J_m^T Lambda_mc (eq. 20, transposed)")
       .def_prop_ro("mu_mc", [](Controller& c) { return muPm(c).first; })
       .def_prop_ro("p_mc", [](Controller& c) { return muPm(c).second; })
       .def_prop_ro("f_m_star", [](const Controller& c) {

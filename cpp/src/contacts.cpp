@@ -86,26 +86,25 @@ void checkControllability(const RobotModel& model, const std::vector<Contact>& c
 }
 
 void contactJacobian(const RobotModel& model, const RobotData& data,
-                     const std::vector<Contact>& contacts, Eigen::Ref<MatrixXd> Jc,
-                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity,
-                     Eigen::Ref<MatrixXd> Jv, Eigen::Ref<MatrixXd> Jw) {
+                     const std::vector<Contact>& contacts, RowMatrixXd& Jc,
+                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity) {
   int r = 0;
   Vector3d p, vel, acc, w, wacc;
   for (const auto& c : contacts) {
     if (!c.active) continue;
-    pointKinematics(model, data, c.link, c.point, Jv, p, vel, acc);
-    Jc.row(r).noalias() = c.normal.transpose() * Jv;  // eq. 1
+    pointState(model, data, c.link, c.point, p, vel, acc);
+    pointRow(model, data, c.link, p, c.normal, Jc.row(r));  // eq. 1: n^T J_v
     bias(r) = c.normal.dot(acc);
     velocity(r) = c.normal.dot(vel);
     ++r;
     if (c.type == ContactType::Point) continue;
-    angularKinematics(model, data, c.link, Jw, w, wacc);
-    Jc.row(r).noalias() = c.axis1.transpose() * Jw;  // moment row (Fig. 4b)
+    angularState(model, data, c.link, w, wacc);
+    angularRow(model, data, c.link, c.axis1, Jc.row(r));  // moment row (Fig. 4b)
     bias(r) = c.axis1.dot(wacc);
     velocity(r) = c.axis1.dot(w);
     ++r;
     if (c.type == ContactType::Line) continue;
-    Jc.row(r).noalias() = c.axis2.transpose() * Jw;  // second moment row (Fig. 4c)
+    angularRow(model, data, c.link, c.axis2, Jc.row(r));  // second moment row (Fig. 4c)
     bias(r) = c.axis2.dot(wacc);
     velocity(r) = c.axis2.dot(w);
     ++r;

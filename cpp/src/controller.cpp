@@ -13,12 +13,11 @@ ControllerData::ControllerData(const RobotModel& model, int nc, int nm)
       tau(VectorXd::Zero(model.nv())),
       tau_posture(VectorXd::Zero(model.nv())),
       w0(VectorXd::Zero(model.nv())),
-      u1(VectorXd::Zero(model.nv())),
       s(VectorXd::Zero(nm)),
+      pa(VectorXd::Zero(nc)),
+      pb(VectorXd::Zero(nc)),
       f_measured(VectorXd::Zero(nc)),
-      f_desired(VectorXd::Zero(nc)),
-      Jv(MatrixXd::Zero(3, model.nv())),
-      Jw(MatrixXd::Zero(3, model.nv())) {}
+      f_desired(VectorXd::Zero(nc)) {}
 
 namespace {
 ControllerOptions sized(ControllerOptions o, const RobotModel& robot) {
@@ -293,8 +292,8 @@ bool Controller::beginCycle(const Eigen::Ref<const VectorXd>& q,
   } else {
     ContactSpace& cs = d.contact;
     cs.m = activeRows(contacts_);
-    contactJacobian(*robot_, d.robot, contacts_, cs.Jc.topRows(cs.m), cs.Jc_dot_qdot.head(cs.m),
-                    cs.velocity.head(cs.m), d.Jv, d.Jw);
+    contactJacobian(*robot_, d.robot, contacts_, cs.Jc, cs.Jc_dot_qdot.head(cs.m),
+                    cs.velocity.head(cs.m));
     return true;
   }
   d.tau.setZero();
@@ -383,14 +382,14 @@ void Controller::finishCycle() {
   MotionSpace& ms = d.motion;
   const int m = cs.m;
 
-  computeContactSpace(rd, cs, options_.contact_rank_strategy, options_.contact_tolerance);
+  computeContactSpace(*robot_, rd, cs, options_.contact_rank_strategy, options_.contact_tolerance);
   if (cs.report.regularized) d.status |= kContactRankDeficient;
 
   ms.k = activeTaskRows(tasks_);
   const int k = ms.k;
-  motionTaskRows(*robot_, rd, tasks_, ms.Jm.topRows(k), ms.Jm_dot_qdot.head(k), ms.f_star.head(k),
-                 ms.error.head(k), d.Jv, d.Jw);
-  computeMotionSpace(rd, cs, ms, options_.task_rank_strategy, options_.task_tolerance);
+  motionTaskRows(*robot_, rd, tasks_, ms.Jm, ms.Jm_dot_qdot.head(k), ms.f_star.head(k),
+                 ms.error.head(k));
+  computeMotionSpace(*robot_, rd, cs, ms, options_.task_rank_strategy, options_.task_tolerance);
   if (ms.report.regularized) d.status |= kTaskRankDeficient;
 
   contactControlForce(cs, options_.contact_rank_strategy);  // eq. 11
@@ -398,49 +397,49 @@ void Controller::finishCycle() {
 
   // Gamma = J_c^T (F_c - Lambda_c Z^T F_m) + J_m^T F_m   (eq. 25 without forming N_c^T)
   auto Jc = cs.Jc.topRows(m);
+  auto Jm = ms.Jm.topRows(k);
   auto Lc = cs.Lambda.topLeftCorner(m, m);
+  auto Z = ms.Z.topLeftCorner(k, m);
   auto gc = cs.tmp.head(m);
   auto tm = ms.dF.head(m);  // m-vector scratch
   gc = cs.F.head(m);
   if (k > 0 && m > 0) {
-    tm.noalias() = ms.Z.topLeftCorner(k, m).transpose() * ms.F.head(k);
-    gc.noalias() -= Lc * tm;
+    tm.noalias() = Z.transpose().lazyProduct(ms.F.head(k));
+    gc.noalias() -= Lc.lazyProduct(tm);
   }
-  d.tau.noalias() = Jc.transpose() * gc;
-  if (k > 0) d.tau.noalias() += ms.Jm.topRows(k).transpose() * ms.F.head(k);
 
-  // Posture, lowest priority: N_{c,m}^T A q_ddot_p with w0 = q_ddot_p,
-  //   u1 = A^-1 N_c^T A w0 = w0 - X Lambda_c J_c w0,   s = Lambda_mc J_m u1,
-  //   tau_p = A w0 - J_m^T s - J_c^T Lambda_c (J_c w0 - Z^T s).
+  // Posture, lowest priority: N_{c,m}^T A w0 with w0 = q_ddot_p. With a = J_c w0,
+  //   s = Lambda_mc J_m A^-1 N_c^T A w0 = Lambda_mc (J_m w0 - Z Lambda_c a),
+  //   tau_p = A w0 - J_m^T s - J_c^T Lambda_c (a - Z^T s).
   d.tau_posture.setZero();
   if (posture_kp_ > 0.0 || posture_kd_ > 0.0) {
     configurationDifference(*robot_, rd.q, q_posture_, d.w0);
     d.w0 *= posture_kp_;
     d.w0.noalias() -= posture_kd_ * rd.v;
     d.tau_posture.noalias() = rd.A * d.w0;
-    auto a = cs.tmp.head(m);  // gc is consumed: reuse
-    if (m > 0) {
-      a.noalias() = Jc * d.w0;
-      tm.noalias() = Lc * a;
-      d.u1 = d.w0;
-      d.u1.noalias() -= cs.X.leftCols(m) * tm;
-    } else {
-      d.u1 = d.w0;
-    }
+    auto a = d.pa.head(m);
+    auto b = d.pb.head(m);
+    if (m > 0) a.noalias() = Jc * d.w0;
     if (k > 0) {
       auto s = d.s.head(k);
-      auto Jmu = ms.tmp.head(k);
-      Jmu.noalias() = ms.Jm.topRows(k) * d.u1;
-      s.noalias() = ms.Lambda.topLeftCorner(k, k) * Jmu;
-      d.tau_posture.noalias() -= ms.Jm.topRows(k).transpose() * s;
-      if (m > 0) a.noalias() -= ms.Z.topLeftCorner(k, m).transpose() * s;
+      auto Jw0 = ms.tmp.head(k);  // free again after eq. 23
+      Jw0.noalias() = Jm * d.w0;
+      if (m > 0) {
+        b.noalias() = Lc.lazyProduct(a);
+        Jw0.noalias() -= Z.lazyProduct(b);
+      }
+      s.noalias() = ms.Lambda.topLeftCorner(k, k).lazyProduct(Jw0);
+      d.tau_posture.noalias() -= Jm.transpose() * s;
+      if (m > 0) a.noalias() -= Z.transpose().lazyProduct(s);
     }
     if (m > 0) {
-      tm.noalias() = Lc * a;
-      d.tau_posture.noalias() -= Jc.transpose() * tm;
+      b.noalias() = Lc.lazyProduct(a);
+      d.tau_posture.noalias() -= Jc.transpose() * b;
     }
-    d.tau += d.tau_posture;
   }
+  d.tau.noalias() = Jc.transpose() * gc;
+  if (k > 0) d.tau.noalias() += Jm.transpose() * ms.F.head(k);
+  d.tau += d.tau_posture;
 
   if (!d.tau.allFinite()) {  // defensive: never hand NaN to the motors
     d.status |= kNonFiniteTorque;

@@ -68,10 +68,9 @@ Vector3d logSO3(const Matrix3d& R) {
 }
 
 void motionTaskRows(const RobotModel& model, const RobotData& data,
-                    const std::vector<MotionTask>& tasks, Eigen::Ref<MatrixXd> Jm,
+                    const std::vector<MotionTask>& tasks, RowMatrixXd& Jm,
                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> fstar,
-                    Eigen::Ref<VectorXd> error, Eigen::Ref<MatrixXd> Jv,
-                    Eigen::Ref<MatrixXd> Jw) {
+                    Eigen::Ref<VectorXd> error) {
   int r = 0;
   Vector3d p, v, a, w, wdot;
   Matrix3d R;
@@ -91,10 +90,10 @@ void motionTaskRows(const RobotModel& model, const RobotData& data,
         }
         break;
       case TaskType::Point:
-        pointKinematics(model, data, t.link, t.point, Jv, p, v, a);
+        pointState(model, data, t.link, t.point, p, v, a);
         for (int j = 0; j < k; ++j) {
-          const auto ax = t.axes.col(j);
-          Jm.row(r + j).noalias() = ax.transpose() * Jv;
+          const Vector3d ax = t.axes.col(j);
+          pointRow(model, data, t.link, p, ax, Jm.row(r + j));
           bias(r + j) = ax.dot(a);
           const double e = t.x_d(j) - ax.dot(p);
           error(r + j) = e;
@@ -102,10 +101,10 @@ void motionTaskRows(const RobotModel& model, const RobotData& data,
         }
         break;
       case TaskType::Orientation: {
-        angularKinematics(model, data, t.link, Jw, w, wdot);
+        angularState(model, data, t.link, w, wdot);
         linkPose(model, data, t.link, R, p);
+        for (int j = 0; j < 3; ++j) angularRow(model, data, t.link, Vector3d::Unit(j), Jm.row(r + j));
         const Vector3d e = logSO3(t.R_d * R.transpose());  // world-frame rotation error
-        Jm.middleRows(r, 3) = Jw;
         bias.segment<3>(r) = wdot;
         error.segment<3>(r) = e;
         fstar.segment<3>(r) = t.xddot_d.head<3>() + t.kp.head<3>().cwiseProduct(e) +

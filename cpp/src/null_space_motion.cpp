@@ -3,48 +3,49 @@
 namespace multicontact {
 
 MotionSpace::MotionSpace(int nv, int n, int nc)
-    : Jm(MatrixXd::Zero(n, nv)),
+    : Jm(RowMatrixXd::Zero(n, nv)),
       Jm_dot_qdot(VectorXd::Zero(n)),
       f_star(VectorXd::Zero(n)),
       error(VectorXd::Zero(n)),
-      Y(MatrixXd::Zero(nv, n)),
+      V(RowMatrixXd::Zero(n, nv)),
       Z(MatrixXd::Zero(n, nc)),
-      W(MatrixXd::Zero(n, nc)),
-      dF(VectorXd::Zero(nc)),
       Lambda_inv(MatrixXd::Zero(n, n)),
       Lambda(MatrixXd::Zero(n, n)),
       mu_p(VectorXd::Zero(n)),
       F(VectorXd::Zero(n)),
+      ZL(MatrixXd::Zero(n, nc)),
+      dF(VectorXd::Zero(nc)),
       tmp(VectorXd::Zero(n)),
       inv(n) {}
 
-void computeMotionSpace(const RobotData& rd, const ContactSpace& cs, MotionSpace& ms,
-                        RankStrategy strategy, double tolerance) {
+void computeMotionSpace(const RobotModel& model, const RobotData& rd, const ContactSpace& cs,
+                        MotionSpace& ms, RankStrategy strategy, double tolerance) {
   const int k = ms.k, m = cs.m;
   if (k == 0) {
     ms.report = RankReport{};
     return;
   }
-  auto Jm = ms.Jm.topRows(k);
-  auto Y = ms.Y.leftCols(k);
-  Y = Jm.transpose();
-  rd.L.solveInPlace(Y);                                       // Y = A^-1 J_m^T
+  auto t = ms.tmp.head(k);
+  for (int i = 0; i < k; ++i) {
+    ms.V.row(i) = ms.Jm.row(i);
+    rightSolveTree(rd.L, model.dofParent(), ms.V.row(i));  // V = J_m L^-1
+    t(i) = ms.V.row(i).dot(rd.h_w);                         // J_m A^-1 (b + g)
+  }
   auto Linv = ms.Lambda_inv.topLeftCorner(k, k);
-  Linv.noalias() = Jm * Y;
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j <= i; ++j) Linv(i, j) = Linv(j, i) = ms.V.row(i).dot(ms.V.row(j));
   if (m > 0) {
     auto Z = ms.Z.topLeftCorner(k, m);
-    Z.noalias() = Jm * cs.X.leftCols(m);                      // J_m A^-1 J_c^T
-    // Lambda_mc^-1 = J_m A^-1 J_m^T - Z Lambda_c Z^T (eq. 19)
-    auto W = ms.W.topLeftCorner(k, m);
-    W.noalias() = Z * cs.Lambda.topLeftCorner(m, m);
-    Linv.noalias() -= W * Z.transpose();
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < m; ++j) Z(i, j) = ms.V.row(i).dot(cs.W.row(j));  // J_m A^-1 J_c^T
+    auto ZL = ms.ZL.topLeftCorner(k, m);
+    ZL.noalias() = Z.lazyProduct(cs.Lambda.topLeftCorner(m, m));
+    Linv.noalias() -= ZL.lazyProduct(Z.transpose());            // eq. 19
   }
   auto Lambda = ms.Lambda.topLeftCorner(k, k);
   ms.report = robustInverse(Linv, Lambda, ms.inv, strategy, tolerance);
-  auto t = ms.tmp.head(k);
-  t.noalias() = Y.transpose() * rd.h;                         // J_m A^-1 (b + g)
   t -= ms.Jm_dot_qdot.head(k);
-  ms.mu_p.head(k).noalias() = Lambda * t;                     // eq. 21 + 22
+  ms.mu_p.head(k).noalias() = Lambda.lazyProduct(t);            // eq. 21 + 22
 }
 
 void motionControlForce(const ContactSpace& cs, MotionSpace& ms) {
@@ -55,10 +56,10 @@ void motionControlForce(const ContactSpace& cs, MotionSpace& ms) {
   if (m > 0) {
     auto dF = ms.dF.head(m);
     dF = cs.f_hat.head(m) - cs.F.head(m);
-    t.noalias() += ms.Z.topLeftCorner(k, m) * dF;
+    t.noalias() += ms.Z.topLeftCorner(k, m).lazyProduct(dF);
   }
   auto F = ms.F.head(k);
-  F.noalias() = ms.Lambda.topLeftCorner(k, k) * t;            // eq. 23
+  F.noalias() = ms.Lambda.topLeftCorner(k, k).lazyProduct(t);  // eq. 23
   F += ms.mu_p.head(k);
 }
 

@@ -32,10 +32,19 @@ RobotModel::RobotModel(std::shared_ptr<PinocchioModel> pin, std::string path)
   upper_ = m.upperPositionLimit;
   armature_ = m.armature;
 
+  dof_parent_.assign(nv_, -1);
   for (pinocchio::JointIndex j = 1; j < (pinocchio::JointIndex)m.njoints; ++j) {
     if (m.joints[j].nv() == 1 && m.joints[j].nq() == 1)
       joints_.push_back({m.names[j], m.joints[j].idx_q(), m.joints[j].idx_v()});
+    // the dofs of a joint form a chain below the last dof of its parent joint
+    const int first = m.joints[j].idx_v();
+    const pinocchio::JointIndex pj = m.parents[j];
+    dof_parent_[first] = pj > 0 ? m.joints[pj].idx_v() + m.joints[pj].nv() - 1 : -1;
+    for (int k = 1; k < m.joints[j].nv(); ++k) dof_parent_[first + k] = first + k - 1;
   }
+  for (int i = 0; i < nv_; ++i)
+    if (dof_parent_[i] >= i)
+      throw std::invalid_argument("robot '" + name_ + "': joints are not ordered parents first");
   // Links are Pinocchio's BODY frames (one per URDF link / MJCF body).
   for (const auto& f : m.frames) {
     if (f.type != pinocchio::BODY) continue;
@@ -71,8 +80,9 @@ int RobotModel::jointIndex(const std::string& name) const {
 
 RobotData::RobotData(const RobotModel& model)
     : A(MatrixXd::Zero(model.nv(), model.nv())),
-      L(model.nv()),
+      L(RowMatrixXd::Zero(model.nv(), model.nv())),
       h(VectorXd::Zero(model.nv())),
+      h_w(Eigen::RowVectorXd::Zero(model.nv())),
       q(neutralConfiguration(model)),
       v(VectorXd::Zero(model.nv())),
       pin(std::make_unique<PinocchioData>(model.pinocchio().model)) {}
@@ -95,8 +105,11 @@ bool computeDynamics(const RobotModel& model, RobotData& data,
   data.h = d.nle;
   data.q = q;
   data.v = v;
-  data.L.compute(data.A);
-  return data.L.info() == Eigen::Success;
+  data.L.triangularView<Eigen::Lower>() = data.A.triangularView<Eigen::Lower>();
+  if (!factorTreeLTL(data.L, model.dofParent())) return false;
+  data.h_w = data.h.transpose();
+  rightSolveTree(data.L, model.dofParent(), data.h_w);
+  return true;
 }
 
 void computeGravity(const RobotModel& model, RobotData& data,
@@ -165,6 +178,50 @@ void angularKinematics(const RobotModel& model, const RobotData& data, int link,
   for (int c : l.support) Jw.col(c) = d.J.col(c).tail<3>();
   omega.noalias() = R * d.v[l.joint].angular();
   bias.noalias() = R * biasAcceleration(m, d, l.joint).angular();
+}
+
+void pointState(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_link,
+                Vector3d& position, Vector3d& velocity, Vector3d& bias) {
+  const pinocchio::Model& m = model.pinocchio().model;
+  const pinocchio::Data& d = data.pin->data;
+  const Link& l = model.links()[link];
+  const pinocchio::SE3& oMi = d.oMi[l.joint];
+  const Matrix3d& R = oMi.rotation();
+  const Vector3d r = l.R_joint_link * p_link + l.p_joint_link;
+  position.noalias() = R * r;
+  position += oMi.translation();
+  const pinocchio::Motion& vi = d.v[l.joint];
+  const Vector3d vp = vi.linear() + vi.angular().cross(r);
+  velocity.noalias() = R * vp;
+  const pinocchio::Motion ai = biasAcceleration(m, d, l.joint);
+  const Vector3d ap = ai.linear() + ai.angular().cross(r) + vi.angular().cross(vp);
+  bias.noalias() = R * ap;
+}
+
+void pointRow(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_world,
+              const Vector3d& n, RowRef row) {
+  const pinocchio::Data::Matrix6x& J = data.pin->data.J;
+  const Vector3d pxn = p_world.cross(n);
+  row.setZero();
+  for (int c : model.links()[link].support)
+    row(c) = n.dot(J.col(c).head<3>()) + pxn.dot(J.col(c).tail<3>());
+}
+
+void angularState(const RobotModel& model, const RobotData& data, int link, Vector3d& omega,
+                  Vector3d& bias) {
+  const pinocchio::Model& m = model.pinocchio().model;
+  const pinocchio::Data& d = data.pin->data;
+  const Link& l = model.links()[link];
+  const Matrix3d& R = d.oMi[l.joint].rotation();
+  omega.noalias() = R * d.v[l.joint].angular();
+  bias.noalias() = R * biasAcceleration(m, d, l.joint).angular();
+}
+
+void angularRow(const RobotModel& model, const RobotData& data, int link, const Vector3d& a,
+                RowRef row) {
+  const pinocchio::Data::Matrix6x& J = data.pin->data.J;
+  row.setZero();
+  for (int c : model.links()[link].support) row(c) = a.dot(J.col(c).tail<3>());
 }
 
 void configurationDifference(const RobotModel& model, const Eigen::Ref<const VectorXd>& q0,

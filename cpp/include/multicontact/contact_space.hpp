@@ -5,8 +5,9 @@
 //   N_c^T       = I - J_c^T Jbar_c^T                   (8)
 //   mu_c + p_c  = Jbar_c^T (b + g) - Lambda_c J_c_dot q_dot     (9 + 10)
 //   F_c         = Lambda_c f_c^* + mu_c + p_c + f_c_hat         (11)
-// N_c^T is never formed in the servo loop: N_c^T y = y - J_c^T (Lambda_c (X^T y)), with
-// X = A^-1 J_c^T from the Cholesky factor of A.
+// With A = L^T L (tree_factorization.hpp) and W = J_c L^-1 (rows keep J_c's sparsity):
+//   Lambda_c^-1 = W W^T,   J_c A^-1 (b + g) = W h_w^T.
+// Neither A^-1 nor N_c^T is formed in the servo loop: N_c^T y = y - J_c^T Lambda_c J_c A^-1 y.
 #pragma once
 
 #include "multicontact/linalg.hpp"
@@ -18,13 +19,12 @@ namespace multicontact {
 struct ContactSpace {
   ContactSpace(int nv, int max_rows);
   int m = 0;
-  MatrixXd Jc;           ///< max_rows x nv; rows 0..m-1 = J_c (eq. 2)
+  RowMatrixXd Jc;        ///< max_rows x nv; rows 0..m-1 = J_c (eq. 2)
   VectorXd Jc_dot_qdot;  ///< J_c_dot q_dot
   VectorXd velocity;     ///< J_c q_dot (velocity along each row)
-  MatrixXd X;            ///< nv x max_rows: A^-1 J_c^T
+  RowMatrixXd W;         ///< max_rows x nv: J_c L^-1
   MatrixXd Lambda_inv;   ///< eq. 6
   MatrixXd Lambda;       ///< Lambda_c (rank-robust inverse, linalg.hpp)
-  MatrixXd Jbar;         ///< nv x max_rows: Jbar_c (eq. 7)
   VectorXd mu_p;         ///< mu_c + p_c (eq. 9 + 10)
   VectorXd f_star;       ///< commanded accelerations f_c^*, one per row
   VectorXd f_hat;        ///< force estimates f_c_hat
@@ -34,10 +34,10 @@ struct ContactSpace {
   RobustInverseWorkspace inv;
 };
 
-/// Given the first m rows of cs.Jc and cs.Jc_dot_qdot: X, Lambda_c^-1, Lambda_c, Jbar_c,
+/// Given the first m rows of cs.Jc and cs.Jc_dot_qdot: W, Lambda_c^-1, Lambda_c,
 /// mu_c + p_c. Allocation-free.
-void computeContactSpace(const RobotData& rd, ContactSpace& cs, RankStrategy strategy,
-                         double tolerance);
+void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSpace& cs,
+                         RankStrategy strategy, double tolerance);
 
 /// F_c of eq. 11 from cs.f_star and cs.f_hat. Rows dropped by RankStrategy::DropRows get
 /// F_c = 0 (they are no longer controlled).

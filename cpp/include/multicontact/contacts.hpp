@@ -50,12 +50,12 @@ void checkControllability(const RobotModel& model, const std::vector<Contact>& c
 /// Total rows of the active contacts.
 int activeRows(const std::vector<Contact>& contacts);
 
-/// Eq. 1-2: stack the rows of the active contacts into Jc (first m rows), the bias
-/// J_c_dot q_dot and the row velocities J_c q_dot. Jv, Jw: 3 x nv scratch.
-/// (The normal's own rate is not modelled: n is taken as constant within a cycle.)
+/// Eq. 1-2: stack the rows of the active contacts into Jc (first m rows, row-major), the
+/// bias J_c_dot q_dot and the row velocities J_c q_dot. Each row touches only the
+/// contact link's support columns. (The normal's own rate is not modelled: n is taken as
+/// constant within a cycle.)
 void contactJacobian(const RobotModel& model, const RobotData& data,
-                     const std::vector<Contact>& contacts, Eigen::Ref<MatrixXd> Jc,
-                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity,
-                     Eigen::Ref<MatrixXd> Jv, Eigen::Ref<MatrixXd> Jw);
+                     const std::vector<Contact>& contacts, RowMatrixXd& Jc,
+                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity);
 
 }  // namespace multicontact

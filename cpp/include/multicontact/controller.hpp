@@ -55,9 +55,8 @@ struct ControllerData {
   MotionSpace motion;
   VectorXd tau;          ///< Gamma
   VectorXd tau_posture;  ///< the posture part of Gamma
-  VectorXd w0, u1, s;    ///< posture scratch
+  VectorXd w0, s, pa, pb;  ///< posture scratch
   VectorXd f_measured, f_desired;  ///< update() inputs, per active contact row
-  MatrixXd Jv, Jw;       ///< 3 x nv scratch
   std::uint32_t status = kOk;
 };
 

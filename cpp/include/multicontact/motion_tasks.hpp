@@ -37,13 +37,12 @@ void validateMotionTask(const RobotModel& model, MotionTask& task);
 
 int activeTaskRows(const std::vector<MotionTask>& tasks);
 
-/// Stack the active tasks: J_m (first k rows), J_m_dot q_dot, f_m^*, and the tracking
-/// error e (x_d - x; orientation: log(R_d R^T)). Jv, Jw: 3 x nv scratch.
+/// Stack the active tasks: J_m (first k rows, row-major), J_m_dot q_dot, f_m^*, and the
+/// tracking error e (x_d - x; orientation: log(R_d R^T)).
 void motionTaskRows(const RobotModel& model, const RobotData& data,
-                    const std::vector<MotionTask>& tasks, Eigen::Ref<MatrixXd> Jm,
+                    const std::vector<MotionTask>& tasks, RowMatrixXd& Jm,
                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> fstar,
-                    Eigen::Ref<VectorXd> error, Eigen::Ref<MatrixXd> Jv,
-                    Eigen::Ref<MatrixXd> Jw);
+                    Eigen::Ref<VectorXd> error);
 
 /// Rotation vector of R (the SO(3) logarithm), well defined up to and including pi.
 Vector3d logSO3(const Matrix3d& R);

@@ -6,11 +6,12 @@
 // after loading, RobotData is the preallocated workspace of one servo loop.
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "multicontact/tree_factorization.hpp"
 
 namespace multicontact {
 
@@ -55,6 +56,9 @@ class RobotModel {
   const VectorXd& lowerLimits() const { return lower_; }
   const VectorXd& upperLimits() const { return upper_; }
   const VectorXd& armature() const { return armature_; }
+  /// Parent degree of freedom of each velocity index (-1: moved by no other), the tree
+  /// structure of A used by the L^T L factorisation.
+  const std::vector<int>& dofParent() const { return dof_parent_; }
 
   /// Index into links(); throws std::invalid_argument listing the known links.
   int linkIndex(const std::string& name) const;
@@ -72,6 +76,7 @@ class RobotModel {
   std::vector<Link> links_;
   std::vector<Joint> joints_;
   VectorXd lower_, upper_, armature_;
+  std::vector<int> dof_parent_;
 };
 
 /// Per-cycle workspace of the robot's dynamics. Sized once for its model.
@@ -82,17 +87,17 @@ struct RobotData {
   RobotData& operator=(RobotData&&) noexcept;
 
   MatrixXd A;               ///< joint-space inertia A(q), rotor armature included, symmetric
-  Eigen::LLT<MatrixXd> L;   ///< Cholesky factor of A (A = L L^T)
+  RowMatrixXd L;            ///< tree factor of A: A = L^T L (tree_factorization.hpp)
   VectorXd h;               ///< b(q, q_dot) + g(q) (Pinocchio's nonLinearEffects)
+  Eigen::RowVectorXd h_w;   ///< h^T L^-1, so that J A^-1 h = (J L^-1) h_w^T
   VectorXd q, v;            ///< the state of the last computeDynamics call
   std::unique_ptr<PinocchioData> pin;
 };
 
 /// One pass per servo cycle: A (crba, world convention, which also gives the joint
-/// Jacobians and placements), its Cholesky factor, and b + g with the joint velocities
-/// and the velocity-product accelerations (nonLinearEffects, i.e. RNEA with q_ddot = 0).
-/// Allocation-free. Returns false (and leaves data unchanged) when A is not positive
-/// definite.
+/// Jacobians and placements), its tree factor L (A = L^T L), and b + g with the joint
+/// velocities and the velocity-product accelerations (nonLinearEffects, i.e. RNEA with
+/// q_ddot = 0). Allocation-free. Returns false when A is not positive definite.
 bool computeDynamics(const RobotModel& model, RobotData& data,
                      const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& v);
 
@@ -116,6 +121,22 @@ void pointKinematics(const RobotModel& model, const RobotData& data, int link,
 /// Angular Jacobian Jw (3 x nv) of a link, its angular velocity and J_dot q_dot (world).
 void angularKinematics(const RobotModel& model, const RobotData& data, int link,
                        Eigen::Ref<MatrixXd> Jw, Vector3d& omega, Vector3d& bias);
+
+// Servo-loop forms: one Jacobian row at a time, touching only the link's support columns.
+using RowRef = Eigen::Ref<Eigen::RowVectorXd>;
+
+/// World position, velocity and bias acceleration J_dot q_dot of a point (link frame).
+void pointState(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_link,
+                Vector3d& position, Vector3d& velocity, Vector3d& bias);
+/// row = n^T J_v(p) for the world point p of `link`: per column n . v_O + (p x n) . w.
+void pointRow(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_world,
+              const Vector3d& n, RowRef row);
+/// Angular velocity and bias J_dot q_dot (world) of a link.
+void angularState(const RobotModel& model, const RobotData& data, int link, Vector3d& omega,
+                  Vector3d& bias);
+/// row = a^T J_w for a world axis a.
+void angularRow(const RobotModel& model, const RobotData& data, int link, const Vector3d& a,
+                RowRef row);
 
 /// dq = q1 (-) q0 in the tangent space (Pinocchio's difference; plain subtraction for
 /// revolute/prismatic joints).

@@ -41,10 +41,20 @@
   pushes along +x of link3 (normal from robot into environment).
 
   Tool: body "tool" welded to link6 (massless, so M is the reference one and the
-  wrist sensor between link6 and tool sees only the contact wrench).  Two bars
-  with spherical tips, tip radius 0.015 m, centres in the link6 frame:
-    tip_table = (0, 0, 0.15)       (along z6; touches the table, normal world z)
-    tip_board = (0, -0.12, 0.08)   (along -y6; touches the board, normal world y)
+  wrist sensor between link6 and tool sees only the contact wrench).  Two rigid
+  bars from the tool plate (z6 = 0.045) with spherical tips, tip radius 0.015 m,
+  centres in the link6 frame:
+    tip_table = (0.10, 0, 0.15)    (bar in the x6-z6 plane, 34 deg off z6; touches
+                                    the table, normal world z)
+    tip_board = (0, -0.12, 0.03)   (bar along -y6, nearly horizontal; touches the
+                                    board, normal world y)
+  Why the table tip is OFF the z6 axis: in the 4.2 set-up (forearm, table, board
+  contacts + forearm point along Z3 + joint 4) a tip on the joint-6 axis with the
+  tool pointing down lets neither joint 5 nor joint 6 move the tips along their
+  normals, and the joint-4 task becomes rank deficient with the three contacts
+  (stacked normalised pivot 0 at q_nom).  With the offset the stacked pivots of
+  [forearm, table, board, Z3, joint 4] stay >= 0.5 over q4 = +-0.2 rad
+  (tests/test_experiments.py::test_4_2_stacked_problem_well_conditioned).
   Wrist F/T: site wrist_ft at the flange (tool body), sensors wrist_force /
   wrist_torque (MuJoCo convention: force the tool subtree exerts on link6 ... see
   multicontact.simulation.sensors for the sign used by the controller).
@@ -52,9 +62,9 @@
   Nominal start configuration (both 4.1 and 4.2), rad:
     q_nom = [0, pi/4, -pi, 0, -pi/4, 0]
   flange at (0.596303, -0.15005, 0.657476), z6 = -z world (pointing down),
-  y6 = +y world, x6 = -x world.  Tips (world): tip_table (0.5963, -0.15005,
-  0.5075) -> table top z = 0.4925; tip_board (0.5963, -0.27005, 0.5775) -> board
-  face y = -0.28505.  Forearm at q_nom: axis direction (0.707, 0, -0.707),
+  y6 = +y world, x6 = -x world.  Tips (world): tip_table (0.496303, -0.15005,
+  0.507476) -> table top z = 0.492476; tip_board (0.596303, -0.27005, 0.627476)
+  -> board face y = -0.28505.  Forearm at q_nom: axis direction (0.707, 0, -0.707),
   X3 = (-0.707, 0, -0.707) (object below/behind the forearm), Y3 = world +y.
   Distances to limits >= 45 deg (joint 3 at -180, limit -225), q5 = -45 deg
   (45 deg from the wrist singularity), elbow at 90 deg; sigma_min(J6) = 0.24.
@@ -114,13 +124,13 @@
                     <inertial pos="0 0 0" mass="0" diaginertia="0 0 0"/>
                     <site name="wrist_ft" pos="0 0 0" size="0.012"/>
                     <geom name="tool_plate" class="tool" type="cylinder" fromto="0 0 0.035  0 0 0.045" size="0.03"/>
-                    <geom name="bar_table" class="tool" type="capsule" fromto="0 0 0.045  0 0 0.15" size="0.008"/>
+                    <geom name="bar_table" class="tool" type="capsule" fromto="0.01 0 0.045  0.10 0 0.15" size="0.008"/>
                     <!-- tip radius 0.015 m -->
-                    <geom name="tip_table" class="tool" type="sphere" pos="0 0 0.15" size="0.015"/>
-                    <site name="tip_table" pos="0 0 0.15" size="0.005"/>
-                    <geom name="bar_board" class="tool" type="capsule" fromto="0 0 0.045  0 -0.12 0.08" size="0.008"/>
-                    <geom name="tip_board" class="tool" type="sphere" pos="0 -0.12 0.08" size="0.015"/>
-                    <site name="tip_board" pos="0 -0.12 0.08" size="0.005"/>
+                    <geom name="tip_table" class="tool" type="sphere" pos="0.10 0 0.15" size="0.015"/>
+                    <site name="tip_table" pos="0.10 0 0.15" size="0.005"/>
+                    <geom name="bar_board" class="tool" type="capsule" fromto="0 -0.02 0.04  0 -0.12 0.03" size="0.008"/>
+                    <geom name="tip_board" class="tool" type="sphere" pos="0 -0.12 0.03" size="0.015"/>
+                    <site name="tip_board" pos="0 -0.12 0.03" size="0.005"/>
                   </body>
                 </body>
               </body>
