@@ -54,7 +54,7 @@ def test_table_push_10N_settles():
     assert y["wrist_wrench"][2] == pytest.approx(-f, abs=1e-6)
     # spherical tip contact point estimate vs MuJoCo's contact
     pose = plant.body_pose("link6")
-    _, p_est = cg.sphere_tip_contact([0, 0, 0.15], TIP_RADIUS, plant.envs["table"].normal, pose)
+    _, p_est = cg.sphere_tip_contact(plant.model.site('tip_table').pos, TIP_RADIUS, plant.envs["table"].normal, pose)
     assert len(tr["points"]) == 1
     assert np.linalg.norm(tr["points"][0] - p_est) < 1e-3
 

@@ -8,6 +8,7 @@
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
+#include <chrono>
 #include <optional>
 #include <nanobind/stl/optional.h>
 
@@ -352,6 +353,16 @@ void bind_core(nb::module_& m) {
         return s;
       }, "q"_a, "qdot"_a, "f_measured"_a, "f_desired"_a, "out"_a.noconvert(),
            "update() writing the torque into a preallocated float64 array.")
+      .def("time_update", [](Controller& c, const RefV& q, const RefV& qd, const RefV& fm,
+                             const RefV& fd, int iterations) {
+        checkCycle(c, q, qd, fm, fd, "f_measured", "f_desired");
+        if (iterations < 1) throw std::invalid_argument("iterations must be >= 1");
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int i = 0; i < iterations; ++i) c.update(q, qd, fm, fd);
+        const auto t1 = std::chrono::steady_clock::now();
+        return std::chrono::duration<double>(t1 - t0).count() / iterations;
+      }, "q"_a, "qdot"_a, "f_measured"_a, "f_desired"_a, "iterations"_a,
+           "Mean seconds per update() over a loop run inside C++ (for measuring the binding's overhead).")
       .def("compute_torques", [](Controller& c, const RefV& q, const RefV& qd, const RefV& fs, const RefV& fh) {
         checkCycle(c, q, qd, fs, fh, "f_star", "f_hat");
         return c.computeTorques(q, qd, fs, fh);

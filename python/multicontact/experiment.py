@@ -20,7 +20,7 @@ import numpy as np
 
 import multicontact as mc
 from multicontact.force_control import design_aob, design_pi, make_aob, make_pi, make_state_feedback
-from multicontact.scenario import TIP_CENTRES, Scenario, ScenarioError, validate_against_robot
+from multicontact.scenario import Scenario, ScenarioError, validate_against_robot
 from multicontact.simulation import (FOREARM_AXIS_LINK3, FOREARM_RADIUS, Q_NOMINAL, TIP_RADIUS, Plant,
                                      SceneConfig, Surface, sensors)
 from multicontact.simulation import contact_geometry as cg
@@ -75,6 +75,11 @@ class Experiment:
                           forearm_contact_y=sc.forearm_contact_y, robot_xml=Path(path))
         self.plant = Plant(cfg, delay_steps=sc.delay_steps, noise_variance=sc.noise_variance)
         self.ctrl = ctrl = mc.Controller(robot)
+        # spherical tip centres in link6 from the robot file (tool body welded to link6 at identity)
+        mm = self.plant.model
+        tool = mm.body("tool")
+        assert np.allclose(tool.pos, 0) and np.allclose(tool.quat, [1, 0, 0, 0]), "tool body must sit at the link6 origin"
+        self.tip_centres = {e: mm.site(f"tip_{e}").pos.copy() for e in ("table", "board")}
         self.names = [c.name for c in sc.contacts]
         self.fcs = []
         for c in sc.contacts:
@@ -130,7 +135,7 @@ class Experiment:
             g = cg.capsule_edge_contact(FOREARM_AXIS_LINK3, FOREARM_RADIUS, pose, [p + shift for p in env.edge],
                                         env.edge_radius)
             return g["point_link"], g["normal"], g["point_world"]
-        pl, pw = cg.sphere_tip_contact(TIP_CENTRES[c.environment], TIP_RADIUS, env.normal, pose)
+        pl, pw = cg.sphere_tip_contact(self.tip_centres[c.environment], TIP_RADIUS, env.normal, pose)
         return pl, env.normal, pw
 
     # ------------------------------------------------------------------ loop

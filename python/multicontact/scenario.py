@@ -24,7 +24,9 @@ SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 ENVIRONMENTS = ("table", "board", "forearm_object")
 #: robot-side geometry that touches each environment (robot file, helper notes)
 ENV_ROBOT_SIDE = {"table": ("link6", "tip"), "board": ("link6", "tip"), "forearm_object": ("link3", "capsule")}
-TIP_CENTRES = {"table": (0.0, 0.0, 0.15), "board": (0.0, -0.12, 0.08)}  # link6 frame, sphere centres
+#: link6 frame, sphere centres (sites tip_table / tip_board of models/puma560.xml; the experiment
+#: reads them from the model file, these are the documented values)
+TIP_CENTRES = {"table": (0.10, 0.0, 0.15), "board": (0.0, -0.12, 0.03)}
 
 
 class ScenarioError(ValueError):
