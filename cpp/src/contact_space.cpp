@@ -16,6 +16,17 @@ ContactSpace::ContactSpace(int nv, int n)
       tmp(VectorXd::Zero(n)),
       inv(n) {}
 
+void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowMatrixXd& J,
+                 RowMatrixXd& W, Eigen::Ref<MatrixXd> M, Eigen::Ref<VectorXd> t) {
+  for (int i = 0; i < k; ++i) {
+    W.row(i) = J.row(i);
+    rightSolveTree(rd.L, model.dofParent(), W.row(i));
+    t(i) = W.row(i).dot(rd.h_w);
+  }
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = W.row(i).dot(W.row(j));
+}
+
 void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSpace& cs,
                          RankStrategy strategy, double tolerance) {
   const int m = cs.m;
@@ -24,14 +35,8 @@ void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSp
     return;
   }
   auto t = cs.tmp.head(m);
-  for (int i = 0; i < m; ++i) {
-    cs.W.row(i) = cs.Jc.row(i);
-    rightSolveTree(rd.L, model.dofParent(), cs.W.row(i));  // W = J_c L^-1
-    t(i) = cs.W.row(i).dot(rd.h_w);                         // J_c A^-1 (b + g)
-  }
   auto Linv = cs.Lambda_inv.topLeftCorner(m, m);
-  for (int i = 0; i < m; ++i)                               // eq. 6: W W^T
-    for (int j = 0; j <= i; ++j) Linv(i, j) = Linv(j, i) = cs.W.row(i).dot(cs.W.row(j));
+  projectRows(model, rd, m, cs.Jc, cs.W, Linv, t);          // eq. 6, and J_c A^-1 (b + g)
   auto Lambda = cs.Lambda.topLeftCorner(m, m);
   cs.report = robustInverse(Linv, Lambda, cs.inv, strategy, tolerance);
   t -= cs.Jc_dot_qdot.head(m);

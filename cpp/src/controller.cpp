@@ -152,16 +152,20 @@ int Controller::taskIndex(const std::string& name) const {
   throw std::invalid_argument("unknown motion task '" + name + "'; tasks: [" + known + "]");
 }
 
-namespace {
-int pushTask(std::vector<MotionTask>& tasks, const RobotModel& robot, MotionTask t) {
+int Controller::addTask(MotionTask t) {
   if (t.name.empty()) throw std::invalid_argument("a motion task needs a name");
-  for (const auto& o : tasks)
+  for (const auto& o : tasks_)
     if (o.name == t.name) throw std::invalid_argument("motion task '" + t.name + "' already exists");
-  validateMotionTask(robot, t);
-  tasks.push_back(std::move(t));
-  return static_cast<int>(tasks.size()) - 1;
+  validateMotionTask(*robot_, t);
+  tasks_.push_back(std::move(t));
+  try {
+    checkRowCapacity();
+  } catch (...) {
+    tasks_.pop_back();
+    throw;
+  }
+  return static_cast<int>(tasks_.size()) - 1;
 }
-}  // namespace
 
 int Controller::addJointTask(const std::string& name, const std::vector<std::string>& joints,
                              const VectorXd& kp, const VectorXd& kd) {
@@ -171,9 +175,7 @@ int Controller::addJointTask(const std::string& name, const std::vector<std::str
   for (const auto& j : joints) t.joints.push_back(robot_->jointIndex(j));
   t.kp = kp;
   t.kd = kd;
-  const int i = pushTask(tasks_, *robot_, std::move(t));
-  try { checkRowCapacity(); } catch (...) { tasks_.pop_back(); throw; }
-  return i;
+  return addTask(std::move(t));
 }
 
 int Controller::addPointTask(const std::string& name, const std::string& link,
@@ -187,9 +189,7 @@ int Controller::addPointTask(const std::string& name, const std::string& link,
   t.axes = axes;
   t.kp = kp;
   t.kd = kd;
-  const int i = pushTask(tasks_, *robot_, std::move(t));
-  try { checkRowCapacity(); } catch (...) { tasks_.pop_back(); throw; }
-  return i;
+  return addTask(std::move(t));
 }
 
 int Controller::addOrientationTask(const std::string& name, const std::string& link,
@@ -200,9 +200,7 @@ int Controller::addOrientationTask(const std::string& name, const std::string& l
   t.link = robot_->linkIndex(link);
   t.kp = kp;
   t.kd = kd;
-  const int i = pushTask(tasks_, *robot_, std::move(t));
-  try { checkRowCapacity(); } catch (...) { tasks_.pop_back(); throw; }
-  return i;
+  return addTask(std::move(t));
 }
 
 void Controller::removeTask(const std::string& name) { tasks_.erase(tasks_.begin() + taskIndex(name)); }

@@ -26,14 +26,8 @@ void computeMotionSpace(const RobotModel& model, const RobotData& rd, const Cont
     return;
   }
   auto t = ms.tmp.head(k);
-  for (int i = 0; i < k; ++i) {
-    ms.V.row(i) = ms.Jm.row(i);
-    rightSolveTree(rd.L, model.dofParent(), ms.V.row(i));  // V = J_m L^-1
-    t(i) = ms.V.row(i).dot(rd.h_w);                         // J_m A^-1 (b + g)
-  }
   auto Linv = ms.Lambda_inv.topLeftCorner(k, k);
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; j <= i; ++j) Linv(i, j) = Linv(j, i) = ms.V.row(i).dot(ms.V.row(j));
+  projectRows(model, rd, k, ms.Jm, ms.V, Linv, t);          // J_m A^-1 J_m^T, J_m A^-1 (b + g)
   if (m > 0) {
     auto Z = ms.Z.topLeftCorner(k, m);
     for (int i = 0; i < k; ++i)

@@ -140,9 +140,8 @@ inline pinocchio::Motion biasAcceleration(const pinocchio::Model& m, const pinoc
 }
 }  // namespace
 
-void pointKinematics(const RobotModel& model, const RobotData& data, int link,
-                     const Vector3d& p_link, Eigen::Ref<MatrixXd> Jv, Vector3d& position,
-                     Vector3d& velocity, Vector3d& bias) {
+void pointState(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_link,
+                Vector3d& position, Vector3d& velocity, Vector3d& bias) {
   const pinocchio::Model& m = model.pinocchio().model;
   const pinocchio::Data& d = data.pin->data;
   const Link& l = model.links()[link];
@@ -151,14 +150,6 @@ void pointKinematics(const RobotModel& model, const RobotData& data, int link,
   const Vector3d r = l.R_joint_link * p_link + l.p_joint_link;  // point in joint frame
   position.noalias() = R * r;
   position += oMi.translation();
-
-  // data.J columns are world-frame twists (v_O, w) of each joint's motion subspace:
-  // the point moves with v_O + w x p.
-  Jv.setZero();
-  for (int c : l.support) {
-    const auto col = d.J.col(c);
-    Jv.col(c) = col.head<3>() + col.tail<3>().cross(position);
-  }
   const pinocchio::Motion& vi = d.v[l.joint];
   const Vector3d vp = vi.linear() + vi.angular().cross(r);
   velocity.noalias() = R * vp;
@@ -168,43 +159,16 @@ void pointKinematics(const RobotModel& model, const RobotData& data, int link,
   bias.noalias() = R * ap;
 }
 
-void angularKinematics(const RobotModel& model, const RobotData& data, int link,
-                       Eigen::Ref<MatrixXd> Jw, Vector3d& omega, Vector3d& bias) {
-  const pinocchio::Model& m = model.pinocchio().model;
-  const pinocchio::Data& d = data.pin->data;
-  const Link& l = model.links()[link];
-  const Matrix3d& R = d.oMi[l.joint].rotation();
-  Jw.setZero();
-  for (int c : l.support) Jw.col(c) = d.J.col(c).tail<3>();
-  omega.noalias() = R * d.v[l.joint].angular();
-  bias.noalias() = R * biasAcceleration(m, d, l.joint).angular();
-}
-
-void pointState(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_link,
-                Vector3d& position, Vector3d& velocity, Vector3d& bias) {
-  const pinocchio::Model& m = model.pinocchio().model;
-  const pinocchio::Data& d = data.pin->data;
-  const Link& l = model.links()[link];
-  const pinocchio::SE3& oMi = d.oMi[l.joint];
-  const Matrix3d& R = oMi.rotation();
-  const Vector3d r = l.R_joint_link * p_link + l.p_joint_link;
-  position.noalias() = R * r;
-  position += oMi.translation();
-  const pinocchio::Motion& vi = d.v[l.joint];
-  const Vector3d vp = vi.linear() + vi.angular().cross(r);
-  velocity.noalias() = R * vp;
-  const pinocchio::Motion ai = biasAcceleration(m, d, l.joint);
-  const Vector3d ap = ai.linear() + ai.angular().cross(r) + vi.angular().cross(vp);
-  bias.noalias() = R * ap;
-}
-
-void pointRow(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_world,
-              const Vector3d& n, RowRef row) {
+void pointKinematics(const RobotModel& model, const RobotData& data, int link,
+                     const Vector3d& p_link, Eigen::Ref<MatrixXd> Jv, Vector3d& position,
+                     Vector3d& velocity, Vector3d& bias) {
+  pointState(model, data, link, p_link, position, velocity, bias);
+  // data.J columns are world-frame twists (v_O, w) of each joint's motion subspace:
+  // the point moves with v_O + w x p.
   const pinocchio::Data::Matrix6x& J = data.pin->data.J;
-  const Vector3d pxn = p_world.cross(n);
-  row.setZero();
+  Jv.setZero();
   for (int c : model.links()[link].support)
-    row(c) = n.dot(J.col(c).head<3>()) + pxn.dot(J.col(c).tail<3>());
+    Jv.col(c) = J.col(c).head<3>() + J.col(c).tail<3>().cross(position);
 }
 
 void angularState(const RobotModel& model, const RobotData& data, int link, Vector3d& omega,
@@ -215,6 +179,23 @@ void angularState(const RobotModel& model, const RobotData& data, int link, Vect
   const Matrix3d& R = d.oMi[l.joint].rotation();
   omega.noalias() = R * d.v[l.joint].angular();
   bias.noalias() = R * biasAcceleration(m, d, l.joint).angular();
+}
+
+void angularKinematics(const RobotModel& model, const RobotData& data, int link,
+                       Eigen::Ref<MatrixXd> Jw, Vector3d& omega, Vector3d& bias) {
+  angularState(model, data, link, omega, bias);
+  const pinocchio::Data::Matrix6x& J = data.pin->data.J;
+  Jw.setZero();
+  for (int c : model.links()[link].support) Jw.col(c) = J.col(c).tail<3>();
+}
+
+void pointRow(const RobotModel& model, const RobotData& data, int link, const Vector3d& p_world,
+              const Vector3d& n, RowRef row) {
+  const pinocchio::Data::Matrix6x& J = data.pin->data.J;
+  const Vector3d pxn = p_world.cross(n);
+  row.setZero();
+  for (int c : model.links()[link].support)
+    row(c) = n.dot(J.col(c).head<3>()) + pxn.dot(J.col(c).tail<3>());
 }
 
 void angularRow(const RobotModel& model, const RobotData& data, int link, const Vector3d& a,

@@ -34,6 +34,12 @@ struct ContactSpace {
   RobustInverseWorkspace inv;
 };
 
+/// The inverse inertia seen by k rows J (first k rows): W = J L^-1, M = W W^T = J A^-1 J^T
+/// and t = W h_w^T = J A^-1 (b + g). Shared by the contact space (eq. 6) and the motion
+/// space (eq. 19). Allocation-free.
+void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowMatrixXd& J,
+                 RowMatrixXd& W, Eigen::Ref<MatrixXd> M, Eigen::Ref<VectorXd> t);
+
 /// Given the first m rows of cs.Jc and cs.Jc_dot_qdot: W, Lambda_c^-1, Lambda_c,
 /// mu_c + p_c. Allocation-free.
 void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSpace& cs,

@@ -130,6 +130,7 @@ class Controller {
   bool beginCycle(const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& qdot);
   void finishCycle();
   void checkRowCapacity() const;
+  int addTask(MotionTask t);
 
   std::shared_ptr<const RobotModel> robot_;
   ControllerOptions options_;
