@@ -56,18 +56,82 @@ def test_4_1_with_friction_and_noise_tracks():
         assert 0.3 < c["R_static"] < 2.0
 
 
-@pytest.mark.xfail(reason="known open issue: with Coulomb friction at three contacts the table tip loses "
-                          "contact (~15 % of samples) at forearm steps; see the session report", strict=False)
-def test_4_2_static_with_friction_keeps_contact():
-    m = compute_metrics(run_scenario(_scenario("paper_4_2_static"), duration=3.0).log)
+def _assert_tracks(m, L):
     for n, c in m["contacts"].items():
-        assert c["contact_loss_fraction"] < 0.005, n
+        assert c["contact_loss_fraction"] == 0.0, (n, c["contact_loss_fraction"])  # never loses contact
+        assert c["min_true_force"] > 0.5, n
+        for s in c["steps"]:
+            assert abs(s["ss_error_measured"]) < 3 * NOISE_STD, (n, s)
+            assert abs(s["ss_error_true"]) < 3 * NOISE_STD, (n, s)
 
 
-@pytest.mark.xfail(reason="known open issue: 4.2 moving (joint-4 sinusoid) goes unstable after ~2 s", strict=False)
-def test_4_2_moving_slides_and_keeps_contact():
-    L = run_scenario(_scenario("paper_4_2_moving"), duration=3.0).log
+def test_4_2_static_with_friction_keeps_contact_and_tracks():
+    # forearm square 5 -> 15 -> 5 N (edges at 1, 2 s), table step at 3.0 s
+    d = tomllib.loads((SC / "paper_4_2_static.toml").read_text())
+    d["contacts"][0]["command"]["stop"] = 3.0
+    d["contacts"][1]["command"].update(start=3.0, stop=4.0)
+    L = run_scenario(parse_scenario(d, SC / "paper_4_2_static.toml"), duration=4.0).log
     m = compute_metrics(L)
-    for n, c in m["contacts"].items():
-        assert c["contact_loss_fraction"] < 0.005, n
-    assert m["contacts"]["table"]["contact_travel"] > 0.002  # sliding happens
+    _assert_tracks(m, L)
+    err = np.abs(L["task_error"][L["t"] > 0.5])
+    assert err[:, 0].max() < 2e-3 and err[:, 1].max() < 1e-3  # forearm point along Z3 [m], joint 4 [rad]
+
+
+def test_4_2_moving_slides_keeps_contact_and_tracks():
+    L = run_scenario(_scenario("paper_4_2_moving"), duration=3.0).log
+    assert np.isfinite(L["tau"]).all()
+    m = compute_metrics(L)
+    _assert_tracks(m, L)
+    mov = L["moving"].astype(bool)
+    err = np.abs(L["task_error"][mov])
+    assert err[:, 0].max() < 2e-3  # forearm contact point held along Z3 within 2 mm
+    assert err[:, 1].max() < 5e-3  # joint 4 within 5 mrad of its 0.05 rad sinusoid
+    # sliding: while joint 4 moves, the tips move on the surfaces and the forearm contact
+    # point moves across the link (Y3)
+    for j, name, amount in ((1, "table", 2e-3), (2, "board", 2e-3), (0, "forearm", 0.5e-3)):
+        p = L["contact_point"][mov, j]
+        assert np.ptp(p, axis=0).max() > amount, name
+
+def _stacked_pivots(ctrl):
+    """Normalised Cholesky pivots of [J_c; J_m] A^-1 [J_c; J_m]^T in priority order (contacts
+    first): pivot of a row = sin^2 of its angle to all rows before it (metric A^-1)."""
+    J = np.vstack([ctrl.Jc, ctrl.Jm])
+    M = J @ np.linalg.solve(ctrl.A, J.T)
+    s = 1.0 / np.sqrt(np.diag(M))
+    C = s[:, None] * M * s[None, :]
+    piv = []
+    Lc = np.zeros_like(C)
+    for k in range(len(C)):
+        p = C[k, k] - Lc[k, :k] @ Lc[k, :k]
+        piv.append(p)
+        Lc[k, k] = np.sqrt(max(p, 1e-300))
+        for i in range(k + 1, len(C)):
+            Lc[i, k] = (C[i, k] - Lc[i, :k] @ Lc[k, :k]) / Lc[k, k]
+    return np.array(piv)
+
+
+def test_4_2_stacked_problem_well_conditioned():
+    """Tool tips off the joint-6 axis (models/puma560.xml): over the joint-4 range the three
+    contacts + forearm Z3 + joint 4 stay well conditioned (the old on-axis tip gave pivot 0)."""
+    from multicontact.experiment import Experiment
+    ex = Experiment(_scenario("paper_4_2_moving"), duration=0.01)
+    ctrl = ex.ctrl
+    q0, _ = ex.plant.state()
+    fd = np.full(3, 5.0)
+    worst = []
+    for a in np.linspace(-0.2, 0.2, 9):  # covers the +-0.05 rad sinusoid with margin
+        q = q0.copy()
+        q[3] += a
+        ex.plant.data.qpos[:6] = q
+        import mujoco
+        mujoco.mj_forward(ex.plant.model, ex.plant.data)
+        for c in ex.sc.contacts:
+            pl, n, _ = ex._geometry(c)
+            ctrl.set_contact_geometry(c.name, pl, n)
+        ctrl.update(q, np.zeros(6), fd, fd)
+        assert ctrl.status == 0
+        cr, tr = ctrl.contact_report, ctrl.task_report
+        assert cr["rank"] == 3 and tr["rank"] == 2 and not cr["regularized"] and not tr["regularized"]
+        assert cr["min_pivot"] > 0.1 and tr["min_pivot"] > 0.1, (a, cr, tr)
+        worst.append(_stacked_pivots(ctrl).min())
+    assert min(worst) > 0.1, worst

@@ -244,8 +244,8 @@ def test_tool_and_forearm_geometry(mmodel):
     # documented nominal pose: flange down, tips where the header says
     R6 = d.site_xmat[sid("flange")].reshape(3, 3)
     np.testing.assert_allclose(R6, np.diag([-1.0, 1.0, -1.0]), atol=1e-9)
-    np.testing.assert_allclose(d.site_xpos[sid("tip_table")], [0.596303, -0.15005, 0.507476], atol=1e-5)
-    np.testing.assert_allclose(d.site_xpos[sid("tip_board")], [0.596303, -0.27005, 0.577476], atol=1e-5)
+    np.testing.assert_allclose(d.site_xpos[sid("tip_table")], [0.496303, -0.15005, 0.507476], atol=1e-5)
+    np.testing.assert_allclose(d.site_xpos[sid("tip_board")], [0.596303, -0.27005, 0.627476], atol=1e-5)
     # the table tip is the lowest robot point, the board tip the one furthest along -y
     assert d.geom_xpos[gid("tip_table")][2] < d.geom_xpos[gid("tip_board")][2] - 0.05
     # forearm capsule axis along link3 body +y

@@ -1,8 +1,11 @@
 """Command line: ``multicontact run SCENARIO``, ``multicontact reproduce``,
 ``multicontact design [args]``.
 
-User errors (bad scenario, missing file, invalid controller set-up) print one line
-on stderr and exit with status 2, without a traceback.
+User errors (bad scenario, missing file, invalid controller set-up from the scenario:
+ScenarioError) print one line on stderr and exit with status 2, without a traceback.
+A run that diverges (non-finite state/torque/log) is a failed experiment: a message on
+stderr and exit status 3 (``reproduce`` runs the others, lists the failure in
+summary.md and exits 3).  Anything else is a bug and shows its traceback.
 """
 from __future__ import annotations
 
@@ -92,22 +95,37 @@ def main(argv=None) -> int:
     p.add_argument("--quiet", action="store_true")
     sub.add_parser("design", help="force-controller design report (multicontact.force_control.report)")
     a = ap.parse_args(argv)
+    from multicontact.experiment import SimulationDiverged
+    from multicontact.metrics import InvalidLog
     from multicontact.scenario import ScenarioError
     try:
         if a.cmd == "run":
             run_one(a.scenario, a.out, a.duration, progress=not a.quiet, figures=not a.no_figures)
         else:
-            results = {}
+            results, failed = {}, {}
             for name in PAPER:
-                results[name] = run_one(name, a.out / name, a.duration, progress=not a.quiet)
+                try:
+                    results[name] = run_one(name, a.out / name, a.duration, progress=not a.quiet)
+                except (SimulationDiverged, InvalidLog) as e:
+                    print(f"multicontact: {name} FAILED: {e}", file=sys.stderr)
+                    failed[name] = str(e)
             a.out.mkdir(parents=True, exist_ok=True)
-            (a.out / "summary.md").write_text(summary_markdown(results))
+            text = summary_markdown(results)
+            if failed:
+                text += "\n## FAILED\n\n" + "\n".join(f"* {n}: {msg}" for n, msg in failed.items()) + "\n"
+            (a.out / "summary.md").write_text(text)
             sim = sum(m["speed"]["sim_time_s"] for m in results.values())
             wall = sum(m["speed"]["wall_time_s"] for m in results.values())
-            print(f"wrote {a.out / 'summary.md'}; total simulated {sim:.1f} s in {wall:.1f} s wall = {sim / wall:.1f}x real time")
-    except (ScenarioError, FileNotFoundError, ValueError) as e:
+            print(f"wrote {a.out / 'summary.md'}; total simulated {sim:.1f} s in {wall:.1f} s wall = "
+                  f"{sim / max(wall, 1e-9):.1f}x real time")
+            if failed:
+                return 3
+    except ScenarioError as e:
         print(f"multicontact: error: {e}", file=sys.stderr)
         return 2
+    except (SimulationDiverged, InvalidLog) as e:
+        print(f"multicontact: experiment failed: {e}", file=sys.stderr)
+        return 3
     return 0
 
 

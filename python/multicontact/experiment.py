@@ -82,48 +82,60 @@ class Experiment:
         self.tip_centres = {e: mm.site(f"tip_{e}").pos.copy() for e in ("table", "board")}
         self.names = [c.name for c in sc.contacts]
         self.fcs = []
-        for c in sc.contacts:
-            env = self.plant.envs[c.environment]
-            g = self._geometry(c)
-            ctrl.add_point_contact(c.name, c.link, g[0], g[1])
-            if c.controller == "pi":
-                fc = make_pi(design_pi(c.model_stiffness, H, settling_time=c.settling_time))
-            else:
-                d = design_aob(c.settling_time, c.model_stiffness, H)
-                fc = (make_aob if c.controller == "aob" else make_state_feedback)(d, window=c.window)
-            ctrl.set_force_controller(c.name, 0, fc)
+        for i, c in enumerate(sc.contacts):
+            try:
+                g = self._geometry(c)
+                ctrl.add_point_contact(c.name, c.link, g[0], g[1])
+                if c.controller == "pi":
+                    fc = make_pi(design_pi(c.model_stiffness, H, settling_time=c.settling_time))
+                else:
+                    d = design_aob(c.settling_time, c.model_stiffness, H)
+                    fc = (make_aob if c.controller == "aob" else make_state_feedback)(d, window=c.window)
+                ctrl.set_force_controller(c.name, 0, fc)
+            except ValueError as e:  # invalid set-up from the scenario's values: a user error
+                raise ScenarioError(sc.path, f"contacts[{i}]", f"cannot build contact {c.name!r}: {e}") from None
             self.fcs.append(fc)
-            del env
         q0, _ = self.plant.state()
         self.task_x0 = {}
-        for t in sc.tasks:
-            if t.type == "orientation":
-                ctrl.add_orientation_task(t.name, t.link, t.kp, t.kd)
-                R0 = self.plant.body_pose(t.link)[1]
-                ctrl.set_orientation_reference(t.name, R0)
-                self.task_x0[t.name] = R0
-            elif t.type == "joint":
-                ctrl.add_joint_task(t.name, [t.joint], t.kp, t.kd)
-                j = list(robot.joint_names).index(t.joint)
-                self.task_x0[t.name] = np.array([q0[j]])
-            else:
-                if t.contact:
-                            c = sc.contacts[self.names.index(t.contact)]
-                            link, point = c.link, self._geometry(c)[0]
-                            t.link = link
-                else:
-                    link, point = t.link, np.asarray(t.point, float)
-                axes = np.asarray(t.axes, float)
-                axes = axes / np.linalg.norm(axes, axis=1, keepdims=True)
-                if t.contact and t.link == "link3" and np.allclose(axes, 0):
-                    pass
-                ctrl.add_point_task(t.name, link, point, axes, t.kp, t.kd)
-                pw = cg.to_world(point, self.plant.body_pose(link))
-                self.task_x0[t.name] = axes @ pw
-                ctrl.set_task_reference(t.name, self.task_x0[t.name])
-                t._axes, t._point, t._link = axes, point, link
-        ctrl.set_posture(q0, sc.posture_kp, sc.posture_kd)
+        for i, t in enumerate(sc.tasks):
+            try:
+                self._add_task(t, q0)
+            except ValueError as e:
+                raise ScenarioError(sc.path, f"tasks[{i}]", f"cannot build task {t.name!r}: {e}") from None
+        try:
+            ctrl.set_posture(q0, sc.posture_kp, sc.posture_kd)
+        except ValueError as e:
+            raise ScenarioError(sc.path, "posture", str(e)) from None
         self.rng = np.random.default_rng(sc.seed)
+
+    def _add_task(self, t, q0):
+        ctrl, robot, sc = self.ctrl, self.robot, self.sc
+        if t.type == "orientation":
+            ctrl.add_orientation_task(t.name, t.link, t.kp, t.kd)
+            R0 = self.plant.body_pose(t.link)[1]
+            ctrl.set_orientation_reference(t.name, R0)
+            self.task_x0[t.name] = R0
+        elif t.type == "joint":
+            ctrl.add_joint_task(t.name, [t.joint], t.kp, t.kd)
+            j = list(robot.joint_names).index(t.joint)
+            self.task_x0[t.name] = np.array([q0[j]])
+        else:
+            if t.contact:  # a point task on a contact point (the forearm contact along Z3)
+                c = sc.contacts[self.names.index(t.contact)]
+                link, point = c.link, self._geometry(c)[0]
+                t.link = link
+            else:
+                link, point = t.link, np.asarray(t.point, float)
+            axes = np.asarray(t.axes, float)
+            nrm = np.linalg.norm(axes, axis=1, keepdims=True)
+            if np.any(nrm < 1e-9):
+                raise ValueError("an axis of a point task has zero length")
+            axes = axes / nrm
+            ctrl.add_point_task(t.name, link, point, axes, t.kp, t.kd)
+            pw = cg.to_world(point, self.plant.body_pose(link))
+            self.task_x0[t.name] = axes @ pw
+            ctrl.set_task_reference(t.name, self.task_x0[t.name])
+            t._axes, t._point, t._link = axes, point, link
 
     # ------------------------------------------------------------------ geometry
     def _geometry(self, c):
@@ -140,9 +152,11 @@ class Experiment:
 
     # ------------------------------------------------------------------ loop
     def run(self, progress: bool = False) -> RunResult:
+        """Run the closed loop; raises :class:`SimulationDiverged` if the state or the
+        torque stops being finite (the log up to there is attached to the error)."""
         sc, plant, ctrl = self.sc, self.plant, self.ctrl
         N = int(round(self.duration / H))
-        m, nt = len(self.names), len(sc.tasks)
+        m = len(self.names)
         task_rows = [len(t.axes) if t.type == "point" else (3 if t.type == "orientation" else 1) for t in sc.tasks]
         K = int(sum(task_rows))
         L = {k: np.zeros((N,) + s) for k, s in dict(
@@ -151,72 +165,111 @@ class Experiment:
             task_error=(K,), moving=(), status=(), ncontacts=(m,)).items()}
         envs = [plant.envs[c.environment] for c in sc.contacts]
         mj_m, mj_d = plant.model, plant.data
-        env_gid = [mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_GEOM, e.geom) for e in envs]
+        env_gid = np.array([mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_GEOM, e.geom) for e in envs])
+        env_site = [mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SITE, e.site) for e in envs]
+        wrist_sid = mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SITE, "wrist_ft")
+        fadr = mj_m.sensor_adr[mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_force")]
+        tadr = mj_m.sensor_adr[mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_torque")]
+        on_wrist = np.array([c.environment in ("table", "board") for c in sc.contacts])
+        # sensor noise drawn up front (same distribution as sensors.add_noise): wrist F/T + one F/T per
+        # environment-side sensor, 6 components each
+        std = float(np.sqrt(sc.noise_variance))
+        noise_w = self.rng.normal(0.0, std, size=(N, 3)) if std > 0 else np.zeros((N, 3))
+        noise_e = self.rng.normal(0.0, std, size=(N, m, 3)) if std > 0 else np.zeros((N, m, 3))
         fm = np.zeros(m)
         fd = np.zeros(m)
+        tau = np.zeros(6)
+        f6 = np.zeros(6)
+        Fenv = np.zeros((m, 3))
+        ncon = np.zeros(m)
+        jn = list(self.robot.joint_names)
+        task_plan = []
+        for t_, nr in zip(sc.tasks, task_rows):
+            task_plan.append((t_, nr, jn.index(t_.joint) if t_.type == "joint" else -1,
+                              mj_m.body(t_.link).id if t_.type != "joint" else -1))
+        has_R = [hasattr(fc, "R") for fc in self.fcs]
         wall0 = time.perf_counter()
         tick = max(1, N // 50)
-        for k in range(N):
-            t = k * H
-            y = plant.measure(self.rng)
-            q, qd = y["q"], y["qd"]
-            for i, c in enumerate(sc.contacts):
-                pl, n, pw = self._geometry(c)
-                ctrl.set_contact_geometry(c.name, pl, n)
-                w = y["wrist_wrench"] if c.environment in ("table", "board") else y[f"{c.environment}_wrench"]
-                fm[i] = float(w[:3] @ n)
-                fd[i] = c.command(t)[0]
-                L["contact_point"][k, i] = pw
-                L["normal"][k, i] = n
-            moving = False
-            r = 0
-            for t_, nr in zip(sc.tasks, task_rows):
-                v, vd, va = t_.command(t)
-                moving |= t_.command.moving(t)
-                if t_.type == "joint":
-                    x0 = self.task_x0[t_.name]
-                    ctrl.set_task_reference(t_.name, x0 + v, np.array([vd]), np.array([va]))
-                    L["task_ref"][k, r] = x0[0] + v
-                    L["task_actual"][k, r] = q[list(self.robot.joint_names).index(t_.joint)]
-                elif t_.type == "point":
-                    x0 = self.task_x0[t_.name]
-                    if t_.contact:  # the point task follows the re-estimated contact point
-                        c = sc.contacts[self.names.index(t_.contact)]
+        k = 0
+        try:
+            for k in range(N):
+                t = k * H
+                q = mj_d.qpos[:6].copy()
+                qd = mj_d.qvel[:6].copy()
+                # contact forces on every environment surface (ground truth + environment F/T)
+                Fenv[:] = 0.0
+                ncon[:] = 0.0
+                for j in range(mj_d.ncon):
+                    con = mj_d.contact[j]
+                    g1, g2 = con.geom1, con.geom2
+                    for i in range(m):
+                        gi = env_gid[i]
+                        if gi == g1 or gi == g2:
+                            ncon[i] += 1
+                            if con.efc_address >= 0:
+                                mujoco.mj_contactForce(mj_m, mj_d, j, f6)
+                                F = con.frame.reshape(3, 3).T @ f6[:3]
+                                Fenv[i] += F if g2 == gi else -F
+                Rw = mj_d.site_xmat[wrist_sid].reshape(3, 3)
+                Fw = Rw @ mj_d.sensordata[fadr:fadr + 3] + noise_w[k]
+                for i, c in enumerate(sc.contacts):
+                    pl, n, pw = self._geometry(c)
+                    ctrl.set_contact_geometry(c.name, pl, n)
+                    Fi = Fw if on_wrist[i] else Fenv[i] + noise_e[k, i]
+                    fm[i] = Fi[0] * n[0] + Fi[1] * n[1] + Fi[2] * n[2]
+                    fd[i] = c.command(t)[0]
+                    L["contact_point"][k, i] = pw
+                    L["normal"][k, i] = n
+                    L["f_true"][k, i] = Fenv[i] @ n
+                L["ncontacts"][k] = ncon
+                moving = False
+                r = 0
+                for t_, nr, jidx, bid in task_plan:
+                    v, vd, va = t_.command(t)
+                    moving |= t_.command.moving(t)
+                    if t_.type == "joint":
+                        x0 = self.task_x0[t_.name]
+                        ctrl.set_task_reference(t_.name, x0 + v, np.array([vd]), np.array([va]))
+                        L["task_ref"][k, r] = x0[0] + v
+                        L["task_actual"][k, r] = q[jidx]
+                    elif t_.type == "point":
+                        x0 = self.task_x0[t_.name]
                         ctrl.set_task_reference(t_.name, x0 + v, np.full(nr, vd), np.full(nr, va))
+                        L["task_ref"][k, r:r + nr] = x0 + v
+                        pw = mj_d.xpos[bid] + mj_d.xmat[bid].reshape(3, 3) @ t_._point
+                        L["task_actual"][k, r:r + nr] = t_._axes @ pw
                     else:
-                        ctrl.set_task_reference(t_.name, x0 + v, np.full(nr, vd), np.full(nr, va))
-                    L["task_ref"][k, r:r + nr] = x0 + v
-                    L["task_actual"][k, r:r + nr] = t_._axes @ cg.to_world(t_._point, plant.body_pose(t_._link))
-                else:
-                    R = plant.body_pose(t_.link)[1]
-                    Rd = self.task_x0[t_.name]
-                    # rotation error vector (world) as actual, reference 0
-                    E = Rd.T @ R
-                    ang = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]]) * 0.5
-                    L["task_actual"][k, r:r + 3] = Rd @ ang
-                r += nr
-            s = ctrl.update(q, qd, fm, fd)
-            L["t"][k] = t
-            L["q"][k], L["qd"][k], L["tau"][k] = q, qd, ctrl.tau
-            L["f_desired"][k], L["f_measured"][k] = fd, fm
-            L["f_hat"][k] = ctrl.f_hat
-            L["task_error"][k] = ctrl.task_error if K else 0.0
-            L["status"][k] = s
-            L["moving"][k] = moving
-            for i, fc in enumerate(self.fcs):
-                if hasattr(fc, "R"):
-                    L["R"][k, i], L["active_state"][k, i] = fc.R, fc.active_state
-            # ground truth at the same instant as the measurement (noise free sensor under each surface)
-            for i, e in enumerate(envs):
-                W = sensors.environment_wrench(mj_m, mj_d, e)
-                L["f_true"][k, i] = float(W[:3] @ L["normal"][k, i])
-                L["ncontacts"][k, i] = sum(1 for j in range(mj_d.ncon) if env_gid[i] in (mj_d.contact[j].geom1, mj_d.contact[j].geom2))
-            plant.step(ctrl.tau)
-            if progress and (k % tick == 0 or k == N - 1):
-                frac = (k + 1) / N
-                bar = "#" * int(40 * frac)
-                sys.stderr.write(f"\r{sc.name} [{bar:<40}] {100 * frac:5.1f}%  t = {t + H:6.2f} s")
-                sys.stderr.flush()
+                        R = mj_d.xmat[bid].reshape(3, 3)
+                        Rd = self.task_x0[t_.name]
+                        E = Rd.T @ R  # rotation error vector (world) as actual, reference 0
+                        ang = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]]) * 0.5
+                        L["task_actual"][k, r:r + 3] = Rd @ ang
+                    r += nr
+                s = ctrl.update_into(q, qd, fm, fd, tau)
+                if not (np.isfinite(tau).all() and np.isfinite(q).all()):
+                    raise SimulationDiverged(t, k)
+                L["t"][k] = t
+                L["q"][k], L["qd"][k], L["tau"][k] = q, qd, tau
+                L["f_desired"][k], L["f_measured"][k] = fd, fm
+                L["f_hat"][k] = ctrl.f_hat
+                if K:
+                    L["task_error"][k] = ctrl.task_error
+                L["status"][k] = s
+                L["moving"][k] = moving
+                for i, fc in enumerate(self.fcs):
+                    if has_R[i]:
+                        L["R"][k, i], L["active_state"][k, i] = fc.R, fc.active_state
+                plant.step(tau)
+                if progress and (k % tick == 0 or k == N - 1):
+                    frac = (k + 1) / N
+                    bar = "#" * int(40 * frac)
+                    sys.stderr.write(f"\r{sc.name} [{bar:<40}] {100 * frac:5.1f}%  t = {t + H:6.2f} s")
+                    sys.stderr.flush()
+        except SimulationDiverged as e:
+            if progress:
+                sys.stderr.write("\n")
+            e.log = {key: v[:k] for key, v in L.items()}
+            raise
         wall = time.perf_counter() - wall0
         if progress:
             sys.stderr.write("\n")
@@ -225,6 +278,14 @@ class Experiment:
         L["designed_settling_time"] = np.array([c.settling_time for c in sc.contacts])
         L["noise_variance"] = np.array(sc.noise_variance)
         return RunResult(sc, L, wall, N * H)
+
+
+class SimulationDiverged(RuntimeError):
+    """The closed loop blew up (non-finite state or torque): a failed experiment."""
+
+    def __init__(self, t: float, k: int):
+        self.t, self.k, self.log = t, k, None
+        super().__init__(f"simulation diverged at t = {t:.3f} s (step {k}): non-finite state or torque")
 
 
 def run_scenario(sc: Scenario, duration: float | None = None, progress: bool = False) -> RunResult:

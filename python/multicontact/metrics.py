@@ -1,6 +1,7 @@
 """Metrics of a logged experiment (experiment.py log dict / log.npz).
 
-Per step of a contact's force command (an edge of its square wave):
+Per step of a contact's force command (an edge of its square wave; the segment runs to the
+next command edge of any contact):
   settling_time  2 % settling of the TRUE normal force (sensor under the surface,
                  noise free): last time |f - f_final| (f_final = mean of the segment's last 30 %) leaves max(2 % of |step|, 3 std
                  of f over the segment's last 30 %) — with sensor noise in the loop a
@@ -37,8 +38,18 @@ def step_metrics(t, fd, f, i0, i1, band_frac=0.02):
             "overshoot_pct": float(max(0.0, over)), "ss_error_true": float(np.mean(tail - f1))}
 
 
+class InvalidLog(ValueError):
+    """A log with non-finite signals (a blown-up run): it must not be summarised."""
+
+
 def compute_metrics(L: dict) -> dict:
     t = L["t"]
+    if len(t) < 2:
+        raise InvalidLog("log too short to compute metrics")
+    for k in ("q", "qd", "tau", "f_true", "f_measured", "task_error"):
+        if k in L and not np.isfinite(L[k]).all():
+            first = int(np.where(~np.isfinite(L[k]).reshape(len(t), -1).all(axis=1))[0][0])
+            raise InvalidLog(f"log signal {k!r} is not finite from t = {t[first]:.3f} s: the run diverged")
     names = [str(x) for x in L["contact_names"]]
     fd, ft, fm = L["f_desired"], L["f_true"], L["f_measured"]
     moving = L["moving"].astype(bool)
@@ -47,9 +58,12 @@ def compute_metrics(L: dict) -> dict:
     win = int(round(0.5 / (t[1] - t[0]))) if len(t) > 1 else 1
     for j, n in enumerate(names):
         edges = step_edges(t, fd[:, j])
-        bounds = edges + [len(t)]
+        # a step's segment ends at the next command edge of ANY contact (else the last edge of
+        # a square would be judged over the other contacts' steps that follow it)
+        all_edges = sorted({e for k in range(fd.shape[1]) for e in step_edges(t, fd[:, k])} | {len(t)})
         steps = []
-        for a, b in zip(bounds[:-1], bounds[1:]):
+        for a in edges:
+            b = next(e for e in all_edges if e > a)
             if b - a < 10:
                 continue
             s = step_metrics(t, fd[:, j], ft[:, j], a, b)

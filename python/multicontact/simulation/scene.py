@@ -37,8 +37,15 @@ FOREARM_RADIUS = 0.04  # [m], capsule "forearm" on link3
 FOREARM_AXIS_LINK3 = (np.array([0.0203, 0.03, 0.15005]), np.array([0.0203, 0.36, 0.15005]))
 
 PHYSICS_DT = 0.0005  # [s], 2 kHz
-CONTACT_SOLREF = (0.001, 1.0)  # time constant 2 physics steps, critically damped
-CONTACT_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
+# Robot-surface contacts: time constant 4 physics steps, critically damped, impedance 0.9-0.95.
+# Stiffer settings (0.001 s, 0.99-0.999) made the light (0.01 kg) plates chatter off the tips
+# whenever a tip slid under Coulomb friction (single-sample contact losses, 1-2 % of the samples
+# in 4.2); with these the contact itself stays >~10x stiffer than the mount springs (k in N/m).
+CONTACT_SOLREF = (0.002, 1.0)
+CONTACT_SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
+# Joint dry friction (frictionloss): stiff, else MuJoCo's soft frictionloss creeps under sub-Coulomb torque.
+JOINT_FRICTION_SOLREF = (0.001, 1.0)
+JOINT_FRICTION_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
 
 ROBOT_GEOM_GROUP = 0
 ENV_CONTYPE, ENV_CONAFFINITY = 0, 1  # robot geoms: contype 1, conaffinity 0
@@ -139,8 +146,8 @@ class Scene:
             if not config.joint_coulomb:
                 j.frictionloss = 0.0
             # stiff dry friction (MuJoCo's default soft frictionloss creeps under sub-Coulomb torque)
-            j.solref_friction = CONTACT_SOLREF[:2]
-            j.solimp_friction = CONTACT_SOLIMP
+            j.solref_friction = JOINT_FRICTION_SOLREF[:2]
+            j.solimp_friction = JOINT_FRICTION_SOLIMP
         for g in spec.geoms:  # robot geoms: stiff contact, friction set by the environment (max rule)
             g.solref = CONTACT_SOLREF[:2]
             g.solimp = CONTACT_SOLIMP
