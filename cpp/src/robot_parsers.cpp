@@ -3,6 +3,7 @@
 #include <pinocchio/parsers/mjcf.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
+#include <cctype>
 #include <fstream>
 #include <stdexcept>
 

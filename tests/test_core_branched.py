@@ -1,0 +1,65 @@
+"""The core on a branched tree (humanoid31: 31 DOF, five branches): the L^T L tree
+factorisation and the sparse row solves must give the same quantities as the dense
+reference, with 12 contact rows spread over feet, hands, forearm, head and chest."""
+import numpy as np
+import pytest
+
+import multicontact as mc
+from reference import RefContact, RefTask, Reference, rel_err
+
+X, Y, Z = np.eye(3)
+CONTACTS = [  # name, kind, link, point, normal, axes  (as bench/setups.hpp)
+    ("left_foot", "plane", "left_foot", [0.02, 0, -0.1], -Z, [X, Y]),
+    ("right_foot", "plane", "right_foot", [0.02, 0, -0.1], -Z, [X, Y]),
+    ("left_hand", "point", "left_hand", [0, 0, -0.06], X, []),
+    ("right_hand", "line", "right_hand", [0, 0, -0.06], -Y, [X]),
+    ("left_forearm", "point", "left_elbow_link", [0, 0, -0.03], Y, []),
+    ("head", "point", "head", [0.05, 0, 0.05], X, []),
+    ("chest", "point", "chest", [0.1, 0, 0.0], X, []),
+]
+
+
+@pytest.fixture(scope="module")
+def setup():
+    robot = mc.load_robot("humanoid31")
+    ctrl = mc.Controller(robot)
+    ctrl.set_posture(robot.neutral(), 0.0, 0.0)
+    refs = []
+    for name, kind, link, p, n, axes in CONTACTS:
+        if kind == "point":
+            ctrl.add_point_contact(name, link, p, n)
+        elif kind == "line":
+            ctrl.add_line_contact(name, link, p, n, axes[0])
+        else:
+            ctrl.add_plane_contact(name, link, p, n, axes[0], axes[1])
+        refs.append(RefContact(link, np.array(p, float), n, list(axes)))
+    ctrl.add_joint_task("joints", ["neck_yaw", "right_wrist_yaw"], 100.0, 20.0)
+    ctrl.add_point_task("left_hand_yz", "left_hand", [0, 0, -0.06], [[0, 1, 0], [0, 0, 1]], 100.0, 20.0)
+    ctrl.set_task_reference("joints", [0.1, -0.2], [0.3, 0.0], [1.0, 0.5])
+    ctrl.set_task_reference("left_hand_yz", [0.3, 1.1])
+    trefs = [RefTask("joint", joints=[robot.joint_names.index(j) for j in ("neck_yaw", "right_wrist_yaw")]),
+             RefTask("point", link="left_hand", point=np.array([0, 0, -0.06]), axes=np.array([[0, 1, 0], [0, 0, 1.0]]))]
+    ref = Reference(mc.model_path("humanoid31"))
+    return robot, ctrl, refs, trefs, ref
+
+
+def test_branched_tree_matches_dense_reference(setup):
+    robot, ctrl, crefs, trefs, ref = setup
+    rng = np.random.default_rng(5)
+    checked = 0
+    for _ in range(20):
+        q = rng.normal(0, 0.3, robot.nq)
+        v = rng.normal(0, 0.5, robot.nv)
+        m = len(ctrl.contact_rows)
+        assert m == 12
+        f_star, f_hat = rng.normal(0, 1, m), rng.normal(5, 1, m)
+        status = ctrl.compute_torques(q, v, f_star, f_hat)
+        if status:  # skip the rare ill-conditioned draw
+            continue
+        out = ref.compute(q, v, crefs, trefs, f_star, f_hat, fm_star=ctrl.f_m_star)
+        for name in ["Jc", "Jc_dot_qdot", "Lambda_c", "Jbar_c", "mu_c", "p_c", "F_c",
+                     "Jm", "Lambda_mc", "Jbar_mc", "mu_mc", "p_mc", "F_m", "Gamma"]:
+            err = rel_err(getattr(ctrl, name), out[name])
+            assert err < 1e-9, f"{name}: {err:.2e}"
+        checked += 1
+    assert checked >= 10
