@@ -33,3 +33,21 @@ def test_run_writes_outputs(tmp_path):
     assert m["speed"]["sim_over_wall"] > 0
     assert (tmp_path / "o" / "log.npz").exists()
     assert {f.name for f in (tmp_path / "o" / "figures").iterdir()} >= {"forces.png", "motion.png", "variance.png"}
+
+
+import pytest  # noqa: E402
+
+
+def test_diverging_run_exit_3(tmp_path):
+    """A deliberately unstable set-up: a wrist-x task gain far beyond what a 500 Hz loop can
+    hold (kp h^2 >> 4 for the unit-mass task, eq. 24): the run must end with exit status 3
+    and a message, no traceback, and no summary of a blown-up log."""
+    text = (ROOT / "python/multicontact/scenarios/paper_4_1.toml").read_text()
+    marker = 'axes = [[1.0, 0.0, 0.0]]   # world x\nkp = 2500.0'
+    assert marker in text
+    p = tmp_path / "unstable.toml"
+    p.write_text(text.replace(marker, 'axes = [[1.0, 0.0, 0.0]]   # world x\nkp = 1.0e8'))
+    r = _cli("run", str(p), "--duration", "2", "--no-figures", "--quiet", "-o", str(tmp_path / "o"))
+    assert r.returncode == 3, (r.returncode, r.stderr[-2000:])
+    assert "diverged" in r.stderr and "Traceback" not in r.stderr
+    assert not (tmp_path / "o" / "metrics.json").exists()

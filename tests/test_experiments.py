@@ -22,13 +22,15 @@ def _scenario(name, exact=False, **over):
         for e in d["environment"].values():
             e["friction"] = 0.0
         d["noise"]["variance"] = 0.0
+        d["noise"]["sliding_variance"] = 0.0
     d.update(over)
     return parse_scenario(d, SC / f"{name}.toml")
 
 
 @pytest.mark.parametrize("name", ["paper_4_1", "paper_4_2_static"])
 def test_exact_model_steps_settle_in_designed_time(name):
-    L = run_scenario(_scenario(name, exact=True), duration=3.0).log
+    # two steps of the first contact's square (4.1: period 4 s, 4.2: period 2 s)
+    L = run_scenario(_scenario(name, exact=True), duration=5.5 if name == "paper_4_1" else 3.0).log
     m = compute_metrics(L)
     first = list(m["contacts"].values())[0]
     steps = [s for s in first["steps"] if s["t"] >= 1.0]
@@ -40,12 +42,13 @@ def test_exact_model_steps_settle_in_designed_time(name):
 
 
 def test_4_1_with_friction_and_noise_tracks():
-    L = run_scenario(_scenario("paper_4_1"), duration=4.0).log
+    d = tomllib.loads((SC / "paper_4_1.toml").read_text())
+    d["noise"]["sliding_variance"] = 0.0  # static part: sensor noise only (roughness: motion test)
+    L = run_scenario(parse_scenario(d, SC / "paper_4_1.toml"), duration=5.5).log
     m = compute_metrics(L)
     t = L["t"]
     for n, c in m["contacts"].items():
-        # contact kept (MuJoCo contact present) essentially always
-        assert c["contact_loss_fraction"] < 0.005, (n, c["contact_loss_fraction"])
+        assert c["contact_loss_fraction"] == 0.0, (n, c["contact_loss_fraction"])  # never loses contact
         for s in c["steps"]:
             assert abs(s["ss_error_measured"]) < 3 * NOISE_STD, (n, s)
     # motion tasks hold: orientation within 0.01 rad, wrist x within 1 mm
@@ -135,3 +138,23 @@ def test_4_2_stacked_problem_well_conditioned():
         assert cr["min_pivot"] > 0.1 and tr["min_pivot"] > 0.1, (a, cr, tr)
         worst.append(_stacked_pivots(ctrl).min())
     assert min(worst) > 0.1, worst
+
+
+def test_4_1_motion_tracks_with_friction_and_roughness():
+    """Wrist-x sinusoid (3 cm, 4 s) from 1 s with both forces held at 10 N.  Tolerances: the
+    joints' Coulomb friction and the tips' friction are PD disturbances (paper 4.2); at
+    wn = 50 rad/s they leave ~1.5 mm / ~3 mrad (8.9 mm / 17 mrad at the old kp 400)."""
+    d = tomllib.loads((SC / "paper_4_1.toml").read_text())
+    d["tasks"][1]["command"]["start"] = 1.0
+    for c in d["contacts"]:
+        c["command"] = {"type": "hold", "value": 10.0}
+    L = run_scenario(parse_scenario(d, SC / "paper_4_1.toml"), duration=3.5).log
+    m = compute_metrics(L)
+    mov = L["moving"].astype(bool)
+    err = np.abs(L["task_error"][mov])
+    assert err[:, 3].max() < 3e-3 and err[:, :3].max() < 6e-3, (err[:, 3].max(), err[:, :3].max())
+    for n, c in m["contacts"].items():
+        # surface roughness (100 N^2 while sliding): the on-line estimate follows it
+        assert c["R_moving"] > 10 * c["R_static"], (n, c["R_static"], c["R_moving"])
+        assert c["contact_loss_fraction"] < 0.03, (n, c["contact_loss_fraction"])
+    assert np.isfinite(L["tau"]).all()

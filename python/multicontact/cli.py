@@ -47,10 +47,20 @@ def run_one(scenario, out: Path | None, duration=None, progress=True, figures=Tr
     return met
 
 
+def _fmt(v, spec=".2f") -> str:
+    import math
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
 def summary_markdown(results: dict) -> str:
     lines = ["# multicontact: paper experiments (Park & Khatib 2008, section 4)", "",
              "Forces positive = robot pushes. Settling: 2 % band (or 3 std of the steady ripple) "
-             "on the true normal force; designed 0.23 s.", ""]
+             "on the true normal force, smoothed by a centred 50 ms moving average (the loop turns sensor noise "
+             "into a ~0.3 N ripple on the true force); designed 0.23 s.",
+             "'-' = not applicable: no motion in a static experiment (RMS error moving, R moving), no static "
+             "period after 0.5 s in a moving one (R static). R = the AOB's on-line variance estimate (window 50); "
+             "noise variance = the sensing model's (sensor noise + surface roughness while sliding; mean over "
+             "the static samples / over the samples sliding faster than sliding_speed_ref).", ""]
     for name, met in results.items():
         lines += [f"## {name}", "", met["scenario"]["description"], "",
                   "| contact | step | settling [s] (design) | overshoot [%] | ss error true [N] | ss error meas. [N] | coupling peak on others [N] |",
@@ -58,15 +68,17 @@ def summary_markdown(results: dict) -> str:
         for c, cm in met["contacts"].items():
             for s in cm["steps"]:
                 cp = ", ".join(f"{k} {v:.2f}" for k, v in s["coupling_peak"].items())
-                lines.append(f"| {c} | {s['from']:.0f}->{s['to']:.0f} N @ {s['t']:.1f} s | {s['settling_time']:.3f} "
+                lines.append(f"| {c} | {s['from']:.0f}->{s['to']:.0f} N @ {s['t']:.1f} s | {_fmt(s['settling_time'], '.3f')} "
                              f"({s['designed_settling_time']:.2f}) | {s['overshoot_pct']:.1f} | {s['ss_error_true']:+.2f} | "
                              f"{s['ss_error_measured']:+.2f} | {cp} |")
-        lines += ["", "| contact | contact loss [%] | min true force [N] | RMS error moving [N] | R static [N^2] | R moving [N^2] | contact travel [mm] |",
-                  "|---|---|---|---|---|---|---|"]
+        lines += ["", "| contact | contact loss [%] | min true force [N] | RMS error moving [N] | R static [N^2] | R moving [N^2] | "
+                  "noise variance static / sliding [N^2] | contact travel [mm] |",
+                  "|---|---|---|---|---|---|---|---|"]
         for c, cm in met["contacts"].items():
-            rm = cm.get("rms_error_moving", float("nan"))
-            lines.append(f"| {c} | {100 * cm['contact_loss_fraction']:.2f} | {cm['min_true_force']:.2f} | {rm:.2f} | "
-                         f"{cm['R_static']:.2f} | {cm.get('R_moving', float('nan')):.2f} | {1000 * cm['contact_travel']:.1f} |")
+            lines.append(f"| {c} | {100 * cm['contact_loss_fraction']:.2f} | {cm['min_true_force']:.2f} | "
+                         f"{_fmt(cm.get('rms_error_moving'))} | {_fmt(cm.get('R_static'))} | {_fmt(cm.get('R_moving'))} | "
+                         f"{_fmt(cm.get('sensing_variance_static'))} / {_fmt(cm.get('sensing_variance_sliding'), '.1f')} | "
+                         f"{1000 * cm['contact_travel']:.1f} |")
         lines += ["", "| task row | RMS error | max error | while |", "|---|---|---|---|"]
         for n, tm in met["tasks"].items():
             lines.append(f"| {n} | {tm['rms_error']:.2e} | {tm['max_error']:.2e} | {tm['while']} |")

@@ -3,8 +3,9 @@ controller, built from a :class:`~multicontact.scenario.Scenario`.
 
 Per servo cycle (500 Hz): read q, qd and the noisy F/T sensors; re-estimate the
 sliding contacts' points and normals from geometry (forearm capsule vs the
-object's edge; spherical tool tips: centre + radius n); project the measured
-wrenches on the normals; ``ctrl.update``; ``plant.step(tau)`` (applied one period
+object's edge; spherical tool tips: centre + radius n); add the surface-roughness
+sensing noise of sliding contacts (``[noise] sliding_variance``, see
+sensors.roughness_variance); project the measured wrenches on the normals; ``ctrl.update``; ``plant.step(tau)`` (applied one period
 late, zero-order hold).  Every signal is logged into numpy arrays.
 """
 from __future__ import annotations
@@ -90,7 +91,12 @@ class Experiment:
                     fc = make_pi(design_pi(c.model_stiffness, H, settling_time=c.settling_time))
                 else:
                     d = design_aob(c.settling_time, c.model_stiffness, H)
-                    fc = (make_aob if c.controller == "aob" else make_state_feedback)(d, window=c.window)
+                    kw = dict(window=c.window)
+                    if c.observer_q is not None:
+                        kw["Q"] = c.observer_q
+                    if c.variance_estimate == "fixed":
+                        kw.update(fixed_R=True, R_init=c.fixed_variance)
+                    fc = (make_aob if c.controller == "aob" else make_state_feedback)(d, **kw)
                 ctrl.set_force_controller(c.name, 0, fc)
             except ValueError as e:  # invalid set-up from the scenario's values: a user error
                 raise ScenarioError(sc.path, f"contacts[{i}]", f"cannot build contact {c.name!r}: {e}") from None
@@ -162,7 +168,7 @@ class Experiment:
         L = {k: np.zeros((N,) + s) for k, s in dict(
             t=(), q=(6,), qd=(6,), tau=(6,), f_desired=(m,), f_measured=(m,), f_true=(m,), f_hat=(m,),
             R=(m,), active_state=(m,), contact_point=(m, 3), normal=(m, 3), task_ref=(K,), task_actual=(K,),
-            task_error=(K,), moving=(), status=(), ncontacts=(m,)).items()}
+            task_error=(K,), moving=(), status=(), ncontacts=(m,), slip_speed=(m,), sensing_variance=(m,)).items()}
         envs = [plant.envs[c.environment] for c in sc.contacts]
         mj_m, mj_d = plant.model, plant.data
         env_gid = np.array([mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_GEOM, e.geom) for e in envs])
@@ -176,6 +182,14 @@ class Experiment:
         std = float(np.sqrt(sc.noise_variance))
         noise_w = self.rng.normal(0.0, std, size=(N, 3)) if std > 0 else np.zeros((N, 3))
         noise_e = self.rng.normal(0.0, std, size=(N, m, 3)) if std > 0 else np.zeros((N, m, 3))
+        # surface-roughness sensing model ([noise] sliding_variance), standard normals drawn up front
+        rough = sc.sliding_variance > 0
+        rough_z = self.rng.normal(0.0, 1.0, size=(N, m)) if rough else None
+        var_r = np.zeros(m)
+        Fenv_meas = np.zeros((m, 3))
+        link_bid = [mj_m.body(c.link).id for c in sc.contacts]
+        env_bid = [mj_m.body(e.body).id for e in envs]
+        prev_pl, prev_pw, prev_env = [None] * m, [None] * m, [None] * m
         fm = np.zeros(m)
         fd = np.zeros(m)
         tau = np.zeros(6)
@@ -188,6 +202,8 @@ class Experiment:
             task_plan.append((t_, nr, jn.index(t_.joint) if t_.type == "joint" else -1,
                               mj_m.body(t_.link).id if t_.type != "joint" else -1))
         has_R = [hasattr(fc, "R") for fc in self.fcs]
+        bad_qacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        n_bad0 = mj_d.warning[bad_qacc].number
         wall0 = time.perf_counter()
         tick = max(1, N // 50)
         k = 0
@@ -212,11 +228,33 @@ class Experiment:
                                 Fenv[i] += F if g2 == gi else -F
                 Rw = mj_d.site_xmat[wrist_sid].reshape(3, 3)
                 Fw = Rw @ mj_d.sensordata[fadr:fadr + 3] + noise_w[k]
+                geo = [self._geometry(c) for c in sc.contacts]
+                if rough:
+                    # surface roughness: zero-mean force along each contact's normal, variance rising
+                    # with the tangential slip speed (robot material point vs surface body)
+                    for i, c in enumerate(sc.contacts):
+                        pl, n, pw = geo[i]
+                        pose = (mj_d.xpos[link_bid[i]], mj_d.xmat[link_bid[i]].reshape(3, 3))
+                        p_env = mj_d.xpos[env_bid[i]]
+                        if k > 0:
+                            v = (cg.to_world(prev_pl[i], pose) - prev_pw[i] - (p_env - prev_env[i])) / H
+                            vt = float(np.linalg.norm(v - (v @ n) * n))
+                        else:
+                            vt = 0.0
+                        prev_pl[i], prev_pw[i], prev_env[i] = pl, pw, p_env.copy()
+                        var_r[i] = sensors.roughness_variance(vt, sc.sliding_variance, sc.sliding_speed_ref)
+                        xi = np.sqrt(var_r[i]) * rough_z[k, i]
+                        if on_wrist[i]:
+                            Fw = Fw + xi * n
+                        else:
+                            Fenv_meas[i] = xi * n
+                        L["slip_speed"][k, i] = vt
                 for i, c in enumerate(sc.contacts):
-                    pl, n, pw = self._geometry(c)
+                    pl, n, pw = geo[i]
                     ctrl.set_contact_geometry(c.name, pl, n)
-                    Fi = Fw if on_wrist[i] else Fenv[i] + noise_e[k, i]
+                    Fi = Fw if on_wrist[i] else Fenv[i] + noise_e[k, i] + Fenv_meas[i]
                     fm[i] = Fi[0] * n[0] + Fi[1] * n[1] + Fi[2] * n[2]
+                    L["sensing_variance"][k, i] = sc.noise_variance + var_r[i]
                     fd[i] = c.command(t)[0]
                     L["contact_point"][k, i] = pw
                     L["normal"][k, i] = n
@@ -260,6 +298,10 @@ class Experiment:
                     if has_R[i]:
                         L["R"][k, i], L["active_state"][k, i] = fc.R, fc.active_state
                 plant.step(tau)
+                if mj_d.warning[bad_qacc].number > n_bad0:
+                    # MuJoCo found a non-finite / huge acceleration and RESET the state itself:
+                    # the run is invalid (without this check it continued from the reset state)
+                    raise SimulationDiverged(t + H, k + 1, "MuJoCo reported an unstable simulation (bad qacc)")
                 if progress and (k % tick == 0 or k == N - 1):
                     frac = (k + 1) / N
                     bar = "#" * int(40 * frac)
@@ -277,15 +319,17 @@ class Experiment:
         L["task_names"] = np.array([f"{t.name}[{j}]" for t, nr in zip(sc.tasks, task_rows) for j in range(nr)])
         L["designed_settling_time"] = np.array([c.settling_time for c in sc.contacts])
         L["noise_variance"] = np.array(sc.noise_variance)
+        L["sliding_variance"] = np.array(sc.sliding_variance)
+        L["sliding_speed_ref"] = np.array(sc.sliding_speed_ref)
         return RunResult(sc, L, wall, N * H)
 
 
 class SimulationDiverged(RuntimeError):
     """The closed loop blew up (non-finite state or torque): a failed experiment."""
 
-    def __init__(self, t: float, k: int):
+    def __init__(self, t: float, k: int, why: str = "non-finite state or torque"):
         self.t, self.k, self.log = t, k, None
-        super().__init__(f"simulation diverged at t = {t:.3f} s (step {k}): non-finite state or torque")
+        super().__init__(f"simulation diverged at t = {t:.3f} s (step {k}): {why}")
 
 
 def run_scenario(sc: Scenario, duration: float | None = None, progress: bool = False) -> RunResult:

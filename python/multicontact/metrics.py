@@ -3,15 +3,16 @@
 Per step of a contact's force command (an edge of its square wave; the segment runs to the
 next command edge of any contact):
   settling_time  2 % settling of the TRUE normal force (sensor under the surface,
-                 noise free): last time |f - f_final| (f_final = mean of the segment's last 30 %) leaves max(2 % of |step|, 3 std
+                 noise free; smoothed by a centred 50 ms moving average, SMOOTH_SAMPLES): last time |f - f_final| (f_final = mean of the segment's last 30 %) leaves max(2 % of |step|, 3 std
                  of f over the segment's last 30 %) — with sensor noise in the loop a
                  pure 2 % band (0.2 N for 10 N) is below the force ripple the noise causes.
-  overshoot      % of the step size beyond the final value.
+  overshoot      % of the step size beyond the final value (same smoothed force).
   ss_error       mean(f_true - f_d) and mean(f_measured - f_d) over the segment's last 30 %.
   coupling_peak  largest |f_true - f_d| of every other contact within 0.5 s of the edge.
 Per contact: force RMS error (true) while a motion command moves; loss of contact
 (fraction of samples with no MuJoCo contact); on-line variance estimate R mean while
-static vs while moving.  Per motion task row: RMS and max tracking error while moving.
+static vs while moving; the sensing model's variance (sensor noise + surface roughness)
+static vs while the contact slides (slip speed >= sliding_speed_ref).  Per motion task row: RMS and max tracking error while moving.
 """
 from __future__ import annotations
 
@@ -23,10 +24,29 @@ def step_edges(t, fd, tol=1e-9):
     return [int(i) + 1 for i in np.where(d)[0]]
 
 
+#: centred moving average [samples] applied to the true force before settling / overshoot are
+#: read: the sensor noise that the loop feeds back makes a ~0.3 N std ripple on the TRUE force
+#: (an exact-model run with 0.6 N^2 noise showed "7 % overshoot" and 0.16-0.8 s "settling" that
+#: were ripple peaks, not the step response); 25 samples = 50 ms, short against the 0.23 s design.
+SMOOTH_SAMPLES = 25
+
+
+def smooth(x, n=SMOOTH_SAMPLES):
+    """Centred moving average (edges: shrinking window)."""
+    x = np.asarray(x, float)
+    if n <= 1 or len(x) < n:
+        return x.copy()
+    c = np.cumsum(np.concatenate([[0.0], x]))
+    h = n // 2
+    i = np.arange(len(x))
+    lo, hi = np.maximum(0, i - h), np.minimum(len(x), i + h + 1)
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
 def step_metrics(t, fd, f, i0, i1, band_frac=0.02):
     f0, f1 = fd[i0 - 1], fd[i0]
     step = f1 - f0
-    seg = f[i0:i1]
+    seg = smooth(f[i0:i1])
     tail = seg[int(0.7 * len(seg)):]
     band = max(band_frac * abs(step), 3.0 * float(np.std(tail)))
     final = float(np.mean(tail))  # settling towards the final value (ss error reported separately)
@@ -82,6 +102,12 @@ def compute_metrics(L: dict) -> dict:
             c["R_moving"] = float(np.mean(L["R"][moving & after, j]))
         static = (~moving) & after
         c["R_static"] = float(np.mean(L["R"][static, j])) if static.any() else float("nan")
+        if "sensing_variance" in L:  # the sensing model's variance (sensor noise + roughness)
+            sv = L["sensing_variance"][:, j]
+            c["sensing_variance_static"] = float(np.mean(sv[static])) if static.any() else float(np.min(sv))
+            slide = after & (L["slip_speed"][:, j] >= float(L.get("sliding_speed_ref", 0.005)))
+            c["sensing_variance_sliding"] = float(np.mean(sv[slide])) if slide.any() else float("nan")
+            c["R_sliding"] = float(np.mean(L["R"][slide, j])) if slide.any() else float("nan")
         p = L["contact_point"][:, j]
         c["contact_travel"] = float(np.max(np.linalg.norm(p - p[0], axis=1)))
         res["contacts"][n] = c

@@ -55,8 +55,11 @@ def make_figures(L: dict, outdir, title: str = "", fmt: str = "png") -> list[Pat
     fig, axs = plt.subplots(m, 1, figsize=(9, 2.0 * m), sharex=True, squeeze=False)
     for j, n in enumerate(names):
         ax = axs[j, 0]
-        ax.semilogy(t, np.maximum(L["R"][:, j], 1e-6), "k", lw=0.8)
-        ax.axhline(float(L["noise_variance"]), color="r", ls=":", lw=1, label="sensor noise variance")
+        ax.semilogy(t, np.maximum(L["R"][:, j], 1e-6), "k", lw=0.8, label="on-line estimate R")
+        if "sensing_variance" in L:  # sensor noise + surface roughness while sliding (the model's truth)
+            ax.semilogy(t, L["sensing_variance"][:, j], color="r", ls=":", lw=1, label="sensing variance (model)")
+        else:
+            ax.axhline(float(L["noise_variance"]), color="r", ls=":", lw=1, label="sensor noise variance")
         ax.set_ylabel(f"{n} R [N^2]")
         ax.grid(alpha=0.3)
     axs[0, 0].legend(loc="upper right", fontsize=7)

@@ -104,6 +104,13 @@ class ContactSpec:
     controller: str = "aob"  # aob | state_feedback | pi
     settling_time: float = 0.23
     window: int = 50
+    # observer noise Q = [q_f, q_fdot, q_u, q_p] of the AOB (aob.md sections 3, 7); None = the
+    # package default multicontact.force_control.DEFAULT_Q
+    observer_q: list | None = None
+    # "online": R = windowed sample variance of the last `window` measurements (the paper);
+    # "fixed": R held at `fixed_variance` [N^2] (ablation baseline)
+    variance_estimate: str = "online"
+    fixed_variance: float = 0.6
     command: Command = field(default_factory=lambda: Command(value=5.0))
 
 
@@ -136,6 +143,11 @@ class Scenario:
     delay_steps: int = 1
     inertia_scale: float = 1.0  # controller-side model error
     noise_variance: float = 0.6
+    # surface-roughness sensing model (simulation/sensors.roughness_variance): extra zero-mean
+    # noise along a contact's normal on its sensed force, variance rising with the contact's
+    # tangential sliding speed v_t: sliding_variance * min(1, v_t / sliding_speed_ref) [N^2]
+    sliding_variance: float = 0.0
+    sliding_speed_ref: float = 0.005  # [m/s]
     environments: dict = field(default_factory=dict)  # name -> SurfaceSpec
     contacts: list = field(default_factory=list)
     tasks: list = field(default_factory=list)
@@ -243,8 +255,10 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
     _check_keys(f, "controller_model", cm, {"inertia_scale"})
     sc.inertia_scale = _num(f, "controller_model.inertia_scale", cm.get("inertia_scale", 1.0), positive=True)
     noise = data.get("noise", {})
-    _check_keys(f, "noise", noise, {"variance"})
+    _check_keys(f, "noise", noise, {"variance", "sliding_variance", "sliding_speed_ref"})
     sc.noise_variance = _num(f, "noise.variance", noise.get("variance", 0.6), nonneg=True)
+    sc.sliding_variance = _num(f, "noise.sliding_variance", noise.get("sliding_variance", 0.0), nonneg=True)
+    sc.sliding_speed_ref = _num(f, "noise.sliding_speed_ref", noise.get("sliding_speed_ref", 0.005), positive=True)
     envs = data.get("environment", {})
     _check_keys(f, "environment", envs, set(ENVIRONMENTS))
     for name, t in envs.items():
@@ -267,7 +281,7 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
     for i, t in enumerate(contacts):
         key = f"contacts[{i}]"
         _check_keys(f, key, t, {"name", "environment", "link", "model_stiffness", "controller", "settling_time",
-                                "window", "command"})
+                                "window", "observer_q", "variance_estimate", "fixed_variance", "command"})
         env = t.get("environment")
         if env not in ENVIRONMENTS:
             raise ScenarioError(f, f"{key}.environment", f"unknown environment {env!r} (one of {', '.join(ENVIRONMENTS)})")
@@ -284,6 +298,15 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
             raise ScenarioError(f, f"{key}.controller", f"unknown controller {c.controller!r} (aob, state_feedback, pi)")
         c.settling_time = _num(f, f"{key}.settling_time", t.get("settling_time", 0.23), positive=True)
         c.window = _num(f, f"{key}.window", t.get("window", 50), integer=True, positive=True)
+        if "observer_q" in t:
+            c.observer_q = _vector(f, f"{key}.observer_q", t["observer_q"], 4)
+            if any(x < 0 for x in c.observer_q):
+                raise ScenarioError(f, f"{key}.observer_q", f"entries must be >= 0, got {c.observer_q}")
+        c.variance_estimate = str(t.get("variance_estimate", "online"))
+        if c.variance_estimate not in ("online", "fixed"):
+            raise ScenarioError(f, f"{key}.variance_estimate",
+                                f"unknown variance estimate {c.variance_estimate!r} (online, fixed)")
+        c.fixed_variance = _num(f, f"{key}.fixed_variance", t.get("fixed_variance", 0.6), positive=True)
         if "command" in t:
             c.command = _command(f, f"{key}.command", t["command"])
         sc.contacts.append(c)

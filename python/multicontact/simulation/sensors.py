@@ -87,3 +87,16 @@ def add_noise(x: np.ndarray, rng: np.random.Generator | None, variance: float) -
     if rng is None or variance <= 0:
         return x.copy()
     return x + rng.normal(0.0, np.sqrt(variance), size=x.shape)
+
+
+def roughness_variance(slip_speed: float, sliding_variance: float, speed_ref: float) -> float:
+    """Surface-roughness sensing model (seed paper 4.1: ~0.6 N^2 static, ~100 N^2 while the
+    contacts slid).  Extra variance [N^2] of a zero-mean force along a contact's normal that
+    the force sensor reads while the contact point slides at tangential speed ``slip_speed``
+    [m/s] over the surface: sliding_variance * min(1, slip_speed / speed_ref).  It is added
+    to the sensed wrench only (the true contact force stays smooth): the paper attributes the
+    rise to the measurement ("roughness ... created larger magnitude of noise in the
+    measurement").  Our model; the paper gives only the two variance levels."""
+    if sliding_variance <= 0.0:
+        return 0.0
+    return float(sliding_variance) * min(1.0, max(0.0, float(slip_speed)) / float(speed_ref))
