@@ -5,8 +5,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import multicontact
+
 ROOT = Path(__file__).parents[1]
-ENV = dict(os.environ, PYTHONPATH=str(ROOT / "python"), MPLBACKEND="Agg")
+# the subprocess imports the same multicontact as this process (installed, or the source
+# tree with PYTHONPATH=python in a developer build)
+_PKG_PARENT = str(Path(multicontact.__file__).resolve().parents[1])
+ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in (_PKG_PARENT, os.environ.get("PYTHONPATH")) if p),
+           MPLBACKEND="Agg")
 
 
 def _cli(*args, cwd=None):

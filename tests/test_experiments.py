@@ -1,15 +1,13 @@
 """Physics of the paper's experiments (short versions)."""
-import sys
 import tomllib
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parents[1] / "python"))
-from multicontact.experiment import run_scenario  # noqa: E402
-from multicontact.metrics import compute_metrics  # noqa: E402
-from multicontact.scenario import parse_scenario  # noqa: E402
+from multicontact.experiment import run_scenario
+from multicontact.metrics import compute_metrics
+from multicontact.scenario import parse_scenario
 
 SC = Path(__file__).parents[1] / "python" / "multicontact" / "scenarios"
 NOISE_STD = np.sqrt(0.6)

@@ -1,11 +1,9 @@
 """Scenario files: shipped ones load; bad input gives errors naming file and key."""
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parents[1] / "python"))
-from multicontact.scenario import ScenarioError, load_scenario, shipped_scenarios  # noqa: E402
+from multicontact.scenario import ScenarioError, load_scenario, shipped_scenarios
 
 SHIPPED = Path(__file__).parents[1] / "python" / "multicontact" / "scenarios"
 

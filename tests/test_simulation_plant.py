@@ -1,14 +1,12 @@
 """Physics checks of the MuJoCo plant (multicontact.simulation)."""
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parents[1] / "python"))
-from multicontact.simulation import (FOREARM_AXIS_LINK3, FOREARM_RADIUS, Q_NOMINAL, TIP_RADIUS,  # noqa: E402
+from multicontact.simulation import (FOREARM_AXIS_LINK3, FOREARM_RADIUS, Q_NOMINAL, TIP_RADIUS,
                                      Plant, SceneConfig, Surface)
-from multicontact.simulation import contact_geometry as cg  # noqa: E402
+from multicontact.simulation import contact_geometry as cg
 
 
 def push_torque(plant, pushes, kd=2.0):
