@@ -16,16 +16,16 @@ std::shared_ptr<const RobotModel> RobotModel::fromFile(const std::string& path) 
     throw std::invalid_argument("robot file '" + path + "' cannot be read");
   auto ext = path.substr(path.find_last_of('.') + 1);
   for (auto& c : ext) c = static_cast<char>(std::tolower(c));
+  const bool urdf = ext == "urdf", mjcf = ext == "xml" || ext == "mjcf";
+  if (!urdf && !mjcf)
+    throw std::invalid_argument("robot file '" + path + "': unknown extension '." + ext +
+                                "' (use .urdf, .xml or .mjcf)");
   auto pin = std::make_shared<PinocchioModel>();
   try {
-    if (ext == "urdf")
+    if (urdf)
       pinocchio::urdf::buildModel(path, pin->model);
-    else if (ext == "xml" || ext == "mjcf")
-      pinocchio::mjcf::buildModel(path, pin->model);
     else
-      throw std::invalid_argument("unknown extension '." + ext + "' (use .urdf, .xml or .mjcf)");
-  } catch (const std::invalid_argument&) {
-    throw;
+      pinocchio::mjcf::buildModel(path, pin->model);
   } catch (const std::exception& e) {
     throw std::invalid_argument("robot file '" + path + "' could not be parsed: " + e.what());
   }
