@@ -1,21 +1,143 @@
-"""Closed-loop speed (MuJoCo step + controller) for the 4.2 static experiment:
-prints sim/wall time and where the wall time goes.  PYTHONPATH=python python bench/bench_closed_loop.py"""
+"""Closed-loop speed of the 4.2 experiments (MuJoCo plant + controller), in one process,
+unprofiled.  For each of paper_4_2_static and paper_4_2_moving it prints, as simulated time /
+wall time (x real time):
+
+  full loop      Experiment.run (MuJoCo + geometry + sensing + controller + logging)
+  MuJoCo alone   the same number of mj_step / mj_forward / mj_rnePostConstraint calls on the
+                 same model, replaying the torques the full loop applied (same trajectory, same
+                 contacts, same solver work), no controller: the ceiling of this loop
+  update alone   Controller.update_into on the logged (q, qd, f_measured, f_desired), same count
+  python rest    full - MuJoCo - update (geometry, sensing, references, logging, the loop)
+
+and the share of the full loop's wall time of each.  The ratios are measured in this run
+(best of ``--repeat`` runs each).  ``--profile`` adds a cProfile table of one full loop.
+
+    PYTHONPATH=python python bench/bench_closed_loop.py [--duration 4] [--repeat 3] [--profile]
+"""
+from __future__ import annotations
+
+import argparse
 import cProfile
 import pstats
 import sys
 import time
 from pathlib import Path
 
+import mujoco
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
-from multicontact.experiment import Experiment  # noqa: E402
+from multicontact.experiment import H, Experiment  # noqa: E402
 from multicontact.scenario import load_scenario  # noqa: E402
 
-dur = float(sys.argv[1]) if len(sys.argv) > 1 else 2.0
-ex = Experiment(load_scenario("paper_4_2_static"), duration=dur)
-pr = cProfile.Profile()
-t0 = time.perf_counter()
-pr.enable()
-res = ex.run()
-pr.disable()
-print(f"4.2 static: {res.sim_time:.2f} s simulated in {res.wall_time:.2f} s (profiled) = {res.speed:.1f}x real time")
-pstats.Stats(pr).sort_stats("tottime").print_stats(12)
+SCENARIOS = ("paper_4_2_static", "paper_4_2_moving")
+
+
+def time_full(name, dur):
+    ex = Experiment(load_scenario(name), duration=dur)
+    t0 = time.perf_counter()
+    res = ex.run()
+    return time.perf_counter() - t0, res
+
+
+def time_mujoco(name, dur, log):
+    """Replay the applied torques through the bare MuJoCo calls of Plant.step."""
+    ex = Experiment(load_scenario(name), duration=dur)
+    plant = ex.plant
+    m, d = plant.model, plant.data
+    N = len(log["t"])
+    ds = plant.delay_steps
+    applied = np.empty((N, 6))
+    applied[:ds] = plant.applied_tau
+    applied[ds:] = log["tau"][:N - ds]
+    nsub = plant.substeps
+    qfrc = d.qfrc_applied
+    step, fwd, rne = mujoco.mj_step, mujoco.mj_forward, mujoco.mj_rnePostConstraint
+    post = plant.rne_post_constraint  # Plant.step's calls: mj_step2 (the state is forwarded) + 3 mj_step
+    step2 = mujoco.mj_step2
+    t0 = time.perf_counter()
+    for k in range(N):
+        qfrc[:6] = applied[k]
+        step2(m, d)
+        for _ in range(nsub - 1):
+            step(m, d)
+        fwd(m, d)
+        if post:
+            rne(m, d)
+    return time.perf_counter() - t0
+
+
+def time_update(name, dur, log):
+    ex = Experiment(load_scenario(name), duration=dur)
+    ctrl = ex.ctrl
+    q, qd = np.ascontiguousarray(log["q"]), np.ascontiguousarray(log["qd"])
+    fm, fd = np.ascontiguousarray(log["f_measured"]), np.ascontiguousarray(log["f_desired"])
+    tau = np.zeros(6)
+    upd = type(ctrl).update_into
+    N = len(q)
+    rows = [(q[k], qd[k], fm[k], fd[k]) for k in range(N)]
+    t0 = time.perf_counter()
+    for a, b, c, e in rows:
+        upd(ctrl, a, b, c, e, tau)
+    return time.perf_counter() - t0
+
+
+def check_replay(name, dur, log):
+    """The MuJoCo-alone replay follows the closed loop's trajectory (q at every step)."""
+    ex = Experiment(load_scenario(name), duration=dur)
+    plant = ex.plant
+    m, d = plant.model, plant.data
+    N = len(log["t"])
+    ds = plant.delay_steps
+    applied = np.empty((N, 6))
+    applied[:ds] = plant.applied_tau
+    applied[ds:] = log["tau"][:N - ds]
+    err = 0.0
+    for k in range(N):
+        err = max(err, float(np.abs(d.qpos[:6] - log["q"][k]).max()))
+        d.qfrc_applied[:6] = applied[k]
+        mujoco.mj_step2(m, d)
+        for _ in range(plant.substeps - 1):
+            mujoco.mj_step(m, d)
+        mujoco.mj_forward(m, d)
+        mujoco.mj_rnePostConstraint(m, d)
+    return err
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--duration", type=float, default=4.0, help="simulated seconds per run")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per measurement (best is reported)")
+    ap.add_argument("--profile", action="store_true", help="also print a cProfile table of one full loop")
+    a = ap.parse_args(argv)
+    print(f"closed loop, {a.duration:g} s simulated per run, best of {a.repeat}, one process, 1 core; "
+          f"control period {1e3 * H:g} ms")
+    print(f"{'scenario':<18} {'full loop':>10} {'MuJoCo alone':>13} {'update alone':>13} "
+          f"{'MuJoCo':>7} {'update':>7} {'python':>7}   replay max|dq|")
+    for name in SCENARIOS:
+        full, mj, up = [], [], []
+        log = None
+        for _ in range(a.repeat):
+            w, res = time_full(name, a.duration)
+            full.append(w)
+            log = res.log
+            mj.append(time_mujoco(name, a.duration, log))
+            up.append(time_update(name, a.duration, log))
+        sim = len(log["t"]) * H
+        f, m_, u = min(full), min(mj), min(up)
+        dq = check_replay(name, a.duration, log)
+        print(f"{name:<18} {sim / f:9.1f}x {sim / m_:12.1f}x {sim / u:12.1f}x "
+              f"{100 * m_ / f:6.1f}% {100 * u / f:6.1f}% {100 * (f - m_ - u) / f:6.1f}%   {dq:.1e}")
+        print(f"{'':<18} per 2 ms step: full {1e6 * f / len(log['t']):.1f} us, MuJoCo {1e6 * m_ / len(log['t']):.1f} us, "
+              f"update {1e6 * u / len(log['t']):.1f} us, python rest {1e6 * (f - m_ - u) / len(log['t']):.1f} us")
+    if a.profile:
+        ex = Experiment(load_scenario("paper_4_2_moving"), duration=a.duration)
+        pr = cProfile.Profile()
+        pr.enable()
+        ex.run()
+        pr.disable()
+        pstats.Stats(pr).sort_stats("tottime").print_stats(20)
+
+
+if __name__ == "__main__":
+    main()

@@ -79,7 +79,9 @@ def test_4_2_static_with_friction_keeps_contact_and_tracks():
 
 
 def test_4_2_moving_slides_keeps_contact_and_tracks():
-    L = run_scenario(_scenario("paper_4_2_moving"), duration=3.0).log
+    d = tomllib.loads((SC / "paper_4_2_moving.toml").read_text())
+    d["noise"]["sliding_variance"] = 0.0  # tracking with sensor noise only (roughness: next test)
+    L = run_scenario(parse_scenario(d, SC / "paper_4_2_moving.toml"), duration=3.0).log
     assert np.isfinite(L["tau"]).all()
     m = compute_metrics(L)
     _assert_tracks(m, L)
@@ -92,6 +94,32 @@ def test_4_2_moving_slides_keeps_contact_and_tracks():
     for j, name, amount in ((1, "table", 2e-3), (2, "board", 2e-3), (0, "forearm", 0.5e-3)):
         p = L["contact_point"][mov, j]
         assert np.ptp(p, axis=0).max() > amount, name
+
+
+def test_4_2_moving_roughness_R_follows_and_contacts_kept():
+    """4.2 moving with the paper's ~100 N^2 sliding roughness (4.1's value) and 4.1's force
+    levels (10 <-> 15 N; at 5 N the 10 N noise std loses contact): the on-line variance estimate
+    rises by an order of magnitude once the contacts slide, no divergence, all three contacts
+    kept (first 3 s: forearm square + the joint-4 sinusoid ramping up)."""
+    d = tomllib.loads((SC / "paper_4_2_moving.toml").read_text())
+    d["noise"]["sliding_variance"] = 100.0
+    for c in d["contacts"]:
+        c["command"].update(low=10.0, value=10.0)
+    L = run_scenario(parse_scenario(d, SC / "paper_4_2_moving.toml"), duration=3.0).log
+    assert np.isfinite(L["tau"]).all()
+    m = compute_metrics(L)
+    t = L["t"]
+    ref = float(L["sliding_speed_ref"])
+    static_var = float(L["noise_variance"])  # 0.6 N^2: R ~ 0.8 N^2 in 4.2 static (no motion, no slip)
+    for j, (n, c) in enumerate(m["contacts"].items()):
+        assert c["contact_loss_fraction"] == 0.0, (n, c["contact_loss_fraction"])
+        assert c["min_true_force"] > 0.5, (n, c["min_true_force"])
+        if n != "forearm":  # the forearm contact barely slides (Y3 travel < 1 mm)
+            slide = (t > 1.0) & (L["slip_speed"][:, j] >= 0.5 * ref)  # roughness variance >= 50 N^2
+            assert slide.sum() > 25, n
+            R_slide = float(np.mean(L["R"][slide, j]))
+            assert R_slide > 10 * static_var, (n, R_slide)  # an order of magnitude above static
+            assert R_slide > 0.5 * float(np.mean(L["sensing_variance"][slide, j])), n  # follows the model
 
 def _stacked_pivots(ctrl):
     """Normalised Cholesky pivots of [J_c; J_m] A^-1 [J_c; J_m]^T in priority order (contacts

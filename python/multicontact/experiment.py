@@ -10,6 +10,7 @@ late, zero-order hold).  Every signal is logged into numpy arrays.
 """
 from __future__ import annotations
 
+import math
 import sys
 import tempfile
 import time
@@ -157,10 +158,26 @@ class Experiment:
         return pl, env.normal, pw
 
     # ------------------------------------------------------------------ loop
+    def _fast_geometry(self, c):
+        """Servo-rate version of :meth:`_geometry`: a callable (p, R9) -> float tuples
+        (point_link, normal, point_world), same formulas in plain floats."""
+        env = self.plant.envs[c.environment]
+        if c.environment == "forearm_object":
+            return cg.CapsuleEdgeFast(FOREARM_AXIS_LINK3, FOREARM_RADIUS, env.edge)
+        return cg.SphereTipFast(self.tip_centres[c.environment], TIP_RADIUS, env.normal)
+
     def run(self, progress: bool = False) -> RunResult:
         """Run the closed loop; raises :class:`SimulationDiverged` if the state or the
-        torque stops being finite (the log up to there is attached to the error)."""
+        torque stops being finite (the log up to there is attached to the error).
+
+        The servo loop works on plain floats and preallocated arrays: the commands are
+        sampled for the whole run up front (Command.sample, the same numbers), the contact
+        forces are read from efc_force (elliptic cones: what mj_contactForce copies), the
+        geometry is cg.SphereTipFast / cg.CapsuleEdgeFast, the controller's nanobind methods
+        are called directly with rows of the log arrays (no conversion), and a motion task's
+        reference is sent only when it changes (the controller keeps it)."""
         sc, plant, ctrl = self.sc, self.plant, self.ctrl
+        wall0 = time.perf_counter()
         N = int(round(self.duration / H))
         m = len(self.names)
         task_rows = [len(t.axes) if t.type == "point" else (3 if t.type == "orientation" else 1) for t in sc.tasks]
@@ -171,12 +188,12 @@ class Experiment:
             task_error=(K,), moving=(), status=(), ncontacts=(m,), slip_speed=(m,), sensing_variance=(m,)).items()}
         envs = [plant.envs[c.environment] for c in sc.contacts]
         mj_m, mj_d = plant.model, plant.data
-        env_gid = np.array([mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_GEOM, e.geom) for e in envs])
-        env_site = [mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SITE, e.site) for e in envs]
+        env_gid = [int(mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_GEOM, e.geom)) for e in envs]
+        gid_to_i = {g: i for i, g in enumerate(env_gid)}
         wrist_sid = mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SITE, "wrist_ft")
-        fadr = mj_m.sensor_adr[mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_force")]
-        tadr = mj_m.sensor_adr[mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_torque")]
-        on_wrist = np.array([c.environment in ("table", "board") for c in sc.contacts])
+        fadr = int(mj_m.sensor_adr[mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_SENSOR, "wrist_force")])
+        on_wrist = [c.environment in ("table", "board") for c in sc.contacts]
+        elliptic = mj_m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         # sensor noise drawn up front (same distribution as sensors.add_noise): wrist F/T + one F/T per
         # environment-side sensor, 6 components each
         std = float(np.sqrt(sc.noise_variance))
@@ -185,120 +202,207 @@ class Experiment:
         # surface-roughness sensing model ([noise] sliding_variance), standard normals drawn up front
         rough = sc.sliding_variance > 0
         rough_z = self.rng.normal(0.0, 1.0, size=(N, m)) if rough else None
-        var_r = np.zeros(m)
-        Fenv_meas = np.zeros((m, 3))
-        link_bid = [mj_m.body(c.link).id for c in sc.contacts]
-        env_bid = [mj_m.body(e.body).id for e in envs]
-        prev_pl, prev_pw, prev_env = [None] * m, [None] * m, [None] * m
-        fm = np.zeros(m)
-        fd = np.zeros(m)
-        tau = np.zeros(6)
-        f6 = np.zeros(6)
-        Fenv = np.zeros((m, 3))
-        ncon = np.zeros(m)
+        noise_w_l, noise_e_l = noise_w.tolist(), noise_e.tolist()
+        rough_z_l = rough_z.tolist() if rough else None
+        sv, vref, nvar = float(sc.sliding_variance), float(sc.sliding_speed_ref), float(sc.noise_variance)
+        link_bid = [int(mj_m.body(c.link).id) for c in sc.contacts]
+        env_bid = [int(mj_m.body(e.body).id) for e in envs]
+        geo_fn = [self._fast_geometry(c) for c in sc.contacts]
+        pl_buf = np.zeros((m, 3))  # contact points in the link frames (sent to the controller)
+        tf = float(sc.sliding_speed_filter)
+        alpha = H / (tf + H) if tf > 0 else 1.0
+        vfilt = [[0.0, 0.0, 0.0] for _ in range(m)]
+        prev = [None] * m  # (point_link, point_world, env body position) of the previous cycle
+        # commands sampled for the whole run (exactly the values of Command.__call__ at t = k H)
+        tt = np.arange(N) * H
+        L["t"][:] = tt
+        for i, c in enumerate(sc.contacts):
+            L["f_desired"][:, i] = c.command.sample(tt)[0]
+        moving = np.zeros(N, bool)
         jn = list(self.robot.joint_names)
-        task_plan = []
+        # per task: (type, name, body or joint index, rows, reference rows x/xd/xdd (N, nr), changed[k])
+        plan = []
+        r = 0
         for t_, nr in zip(sc.tasks, task_rows):
-            task_plan.append((t_, nr, jn.index(t_.joint) if t_.type == "joint" else -1,
-                              mj_m.body(t_.link).id if t_.type != "joint" else -1))
+            if t_.type == "orientation":
+                R_d = np.asarray(self.task_x0[t_.name], float)
+                plan.append(("orientation", t_.name, int(mj_m.body(t_.link).id), r, nr, R_d, None, None, None, None))
+            else:
+                v, vd, va, mv = t_.command.sample(tt)
+                moving |= mv
+                x0 = np.asarray(self.task_x0[t_.name], float)
+                X = x0[None, :] + v[:, None]
+                XD = np.repeat(vd[:, None], nr, axis=1)
+                XA = np.repeat(va[:, None], nr, axis=1)
+                L["task_ref"][:, r:r + nr] = X
+                chg = np.ones(N, bool)
+                chg[1:] = (X[1:] != X[:-1]).any(1) | (XD[1:] != XD[:-1]).any(1) | (XA[1:] != XA[:-1]).any(1)
+                if t_.type == "joint":
+                    plan.append(("joint", t_.name, jn.index(t_.joint), r, nr, None, X, XD, XA, chg))
+                else:
+                    plan.append(("point", t_.name, int(mj_m.body(t_.link).id), r, nr,
+                                 (tuple(float(x) for x in t_._point), np.asarray(t_._axes, float).tolist()),
+                                 X, XD, XA, chg))
+            r += nr
+        L["moving"][:] = moving
         has_R = [hasattr(fc, "R") for fc in self.fcs]
-        bad_qacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
-        n_bad0 = mj_d.warning[bad_qacc].number
-        wall0 = time.perf_counter()
+        fcs_R = [(i, fc) for i, fc in enumerate(self.fcs) if has_R[i]]
+        core = mc._core.Controller
+        set_geo, set_ref, update_into = core.set_contact_geometry, core.set_task_reference, core.update_into
+        f_hat_of = core.f_hat.fget
+        task_err_of = core.task_error.fget
+        names = self.names
+        qpos6, qvel6 = mj_d.qpos[:6], mj_d.qvel[:6]
+        xpos, xmat, sdata, site_xmat = mj_d.xpos, mj_d.xmat, mj_d.sensordata, mj_d.site_xmat
+        Lq, Lqd, Ltau, Lfd, Lfm, Lft = L["q"], L["qd"], L["tau"], L["f_desired"], L["f_measured"], L["f_true"]
+        Lfh, Lerr, LR, Las, Lcp, Ln = L["f_hat"], L["task_error"], L["R"], L["active_state"], L["contact_point"], L["normal"]
+        Lta, Lst, Lnc, Lslip, Lsv = L["task_actual"], L["status"], L["ncontacts"], L["slip_speed"], L["sensing_variance"]
+        warn = mj_d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]
+        n_bad0 = warn.number
+        f6 = np.zeros(6)
+        zero3 = (0.0, 0.0, 0.0)
+        var_r = [0.0] * m
+        isfinite = math.isfinite
         tick = max(1, N // 50)
         k = 0
         try:
             for k in range(N):
                 t = k * H
-                q = mj_d.qpos[:6].copy()
-                qd = mj_d.qvel[:6].copy()
+                q, qd = Lq[k], Lqd[k]
+                q[:] = qpos6
+                qd[:] = qvel6
                 # contact forces on every environment surface (ground truth + environment F/T)
-                Fenv[:] = 0.0
-                ncon[:] = 0.0
-                for j in range(mj_d.ncon):
-                    con = mj_d.contact[j]
-                    g1, g2 = con.geom1, con.geom2
-                    for i in range(m):
-                        gi = env_gid[i]
-                        if gi == g1 or gi == g2:
-                            ncon[i] += 1
-                            if con.efc_address >= 0:
+                Fenv = [[0.0, 0.0, 0.0] for _ in range(m)]
+                ncon = [0] * m
+                nc = mj_d.ncon
+                if nc:
+                    con = mj_d.contact
+                    cgeom, cadr = con.geom.tolist(), con.efc_address.tolist()
+                    frames = None
+                    efc_force = mj_d.efc_force  # a view sized nefc of this step
+                    for j in range(nc):
+                        g1, g2 = cgeom[j]
+                        i = gid_to_i.get(g2, -1)
+                        sign = 1.0
+                        if i < 0:
+                            i = gid_to_i.get(g1, -1)
+                            sign = -1.0
+                            if i < 0:
+                                continue
+                        ncon[i] += 1
+                        a = cadr[j]
+                        if a >= 0:
+                            if frames is None:
+                                frames = con.frame.tolist()
+                            if elliptic:  # mj_contactForce copies efc_force[adr:adr+dim] for elliptic cones
+                                f0, f1, f2 = efc_force[a:a + 3].tolist()
+                            else:
                                 mujoco.mj_contactForce(mj_m, mj_d, j, f6)
-                                F = con.frame.reshape(3, 3).T @ f6[:3]
-                                Fenv[i] += F if g2 == gi else -F
-                Rw = mj_d.site_xmat[wrist_sid].reshape(3, 3)
-                Fw = Rw @ mj_d.sensordata[fadr:fadr + 3] + noise_w[k]
-                geo = [self._geometry(c) for c in sc.contacts]
-                if rough:
-                    # surface roughness: zero-mean force along each contact's normal, variance rising
-                    # with the tangential slip speed (robot material point vs surface body)
-                    for i, c in enumerate(sc.contacts):
-                        pl, n, pw = geo[i]
-                        pose = (mj_d.xpos[link_bid[i]], mj_d.xmat[link_bid[i]].reshape(3, 3))
-                        p_env = mj_d.xpos[env_bid[i]]
+                                f0, f1, f2 = f6[:3].tolist()
+                            fr = frames[j]
+                            Fi = Fenv[i]
+                            Fi[0] += sign * (fr[0] * f0 + fr[3] * f1 + fr[6] * f2)
+                            Fi[1] += sign * (fr[1] * f0 + fr[4] * f1 + fr[7] * f2)
+                            Fi[2] += sign * (fr[2] * f0 + fr[5] * f1 + fr[8] * f2)
+                Rw = site_xmat[wrist_sid].tolist()
+                fs = sdata[fadr:fadr + 3].tolist()
+                nw = noise_w_l[k]
+                Fw = [Rw[0] * fs[0] + Rw[1] * fs[1] + Rw[2] * fs[2] + nw[0],
+                      Rw[3] * fs[0] + Rw[4] * fs[1] + Rw[5] * fs[2] + nw[1],
+                      Rw[6] * fs[0] + Rw[7] * fs[1] + Rw[8] * fs[2] + nw[2]]
+                geo = []
+                for i in range(m):
+                    b = link_bid[i]
+                    p, Rl = xpos[b].tolist(), xmat[b].tolist()
+                    g = geo_fn[i](p, Rl)
+                    geo.append(g)
+                    if rough:
+                        # surface roughness: zero-mean force along each contact's normal, variance rising
+                        # with the tangential slip speed (robot material point vs surface body)
+                        pl, n, pw = g
+                        pe = xpos[env_bid[i]].tolist()
                         if k > 0:
-                            v = (cg.to_world(prev_pl[i], pose) - prev_pw[i] - (p_env - prev_env[i])) / H
-                            vt = float(np.linalg.norm(v - (v @ n) * n))
+                            ppl, ppw, ppe = prev[i]
+                            x = cg._mv(Rl, ppl)
+                            v0 = (p[0] + x[0] - ppw[0] - (pe[0] - ppe[0])) / H
+                            v1 = (p[1] + x[1] - ppw[1] - (pe[1] - ppe[1])) / H
+                            v2 = (p[2] + x[2] - ppw[2] - (pe[2] - ppe[2])) / H
+                            if alpha < 1.0:  # [noise] sliding_speed_filter: low-passed slip velocity
+                                vf = vfilt[i]
+                                vf[0] += alpha * (v0 - vf[0])
+                                vf[1] += alpha * (v1 - vf[1])
+                                vf[2] += alpha * (v2 - vf[2])
+                                v0, v1, v2 = vf
+                            vn = v0 * n[0] + v1 * n[1] + v2 * n[2]
+                            vt = ((v0 - vn * n[0]) ** 2 + (v1 - vn * n[1]) ** 2 + (v2 - vn * n[2]) ** 2) ** 0.5
                         else:
                             vt = 0.0
-                        prev_pl[i], prev_pw[i], prev_env[i] = pl, pw, p_env.copy()
-                        var_r[i] = sensors.roughness_variance(vt, sc.sliding_variance, sc.sliding_speed_ref)
-                        xi = np.sqrt(var_r[i]) * rough_z[k, i]
+                        prev[i] = (pl, pw, pe)
+                        var_r[i] = var = sv * min(1.0, vt / vref)  # sensors.roughness_variance
+                        xi = var ** 0.5 * rough_z_l[k][i]
                         if on_wrist[i]:
-                            Fw = Fw + xi * n
+                            Fw[0] += xi * n[0]
+                            Fw[1] += xi * n[1]
+                            Fw[2] += xi * n[2]
                         else:
-                            Fenv_meas[i] = xi * n
-                        L["slip_speed"][k, i] = vt
-                for i, c in enumerate(sc.contacts):
-                    pl, n, pw = geo[i]
-                    ctrl.set_contact_geometry(c.name, pl, n)
-                    Fi = Fw if on_wrist[i] else Fenv[i] + noise_e[k, i] + Fenv_meas[i]
-                    fm[i] = Fi[0] * n[0] + Fi[1] * n[1] + Fi[2] * n[2]
-                    L["sensing_variance"][k, i] = sc.noise_variance + var_r[i]
-                    fd[i] = c.command(t)[0]
-                    L["contact_point"][k, i] = pw
-                    L["normal"][k, i] = n
-                    L["f_true"][k, i] = Fenv[i] @ n
-                L["ncontacts"][k] = ncon
-                moving = False
-                r = 0
-                for t_, nr, jidx, bid in task_plan:
-                    v, vd, va = t_.command(t)
-                    moving |= t_.command.moving(t)
-                    if t_.type == "joint":
-                        x0 = self.task_x0[t_.name]
-                        ctrl.set_task_reference(t_.name, x0 + v, np.array([vd]), np.array([va]))
-                        L["task_ref"][k, r] = x0[0] + v
-                        L["task_actual"][k, r] = q[jidx]
-                    elif t_.type == "point":
-                        x0 = self.task_x0[t_.name]
-                        ctrl.set_task_reference(t_.name, x0 + v, np.full(nr, vd), np.full(nr, va))
-                        L["task_ref"][k, r:r + nr] = x0 + v
-                        pw = mj_d.xpos[bid] + mj_d.xmat[bid].reshape(3, 3) @ t_._point
-                        L["task_actual"][k, r:r + nr] = t_._axes @ pw
+                            geo[i] = (pl, n, pw, (xi * n[0], xi * n[1], xi * n[2]))
+                        Lslip[k, i] = vt
+                fm = Lfm[k]
+                ft = Lft[k]
+                for i in range(m):
+                    g = geo[i]
+                    pl, n, pw = g[0], g[1], g[2]
+                    nrow = Ln[k, i]
+                    nrow[:] = n
+                    Lcp[k, i] = pw
+                    plb = pl_buf[i]
+                    plb[:] = pl
+                    set_geo(ctrl, names[i], plb, nrow)
+                    Fe = Fenv[i]
+                    if on_wrist[i]:
+                        Fi = Fw
                     else:
-                        R = mj_d.xmat[bid].reshape(3, 3)
-                        Rd = self.task_x0[t_.name]
-                        E = Rd.T @ R  # rotation error vector (world) as actual, reference 0
+                        ne = noise_e_l[k][i]
+                        xr = g[3] if len(g) > 3 else zero3
+                        Fi = (Fe[0] + ne[0] + xr[0], Fe[1] + ne[1] + xr[1], Fe[2] + ne[2] + xr[2])
+                    fm[i] = Fi[0] * n[0] + Fi[1] * n[1] + Fi[2] * n[2]
+                    ft[i] = Fe[0] * n[0] + Fe[1] * n[1] + Fe[2] * n[2]
+                    Lsv[k, i] = nvar + var_r[i]
+                Lnc[k] = ncon
+                for typ, name, idx, r, nr, extra, X, XD, XA, chg in plan:
+                    if typ == "joint":
+                        if chg[k]:
+                            set_ref(ctrl, name, X[k], XD[k], XA[k])
+                        Lta[k, r] = qpos6[idx]
+                    elif typ == "point":
+                        if chg[k]:
+                            set_ref(ctrl, name, X[k], XD[k], XA[k])
+                        pt, axes = extra
+                        pb, Rb = xpos[idx].tolist(), xmat[idx].tolist()
+                        x = cg._mv(Rb, pt)
+                        pw = (pb[0] + x[0], pb[1] + x[1], pb[2] + x[2])
+                        for jr in range(nr):
+                            ax = axes[jr]
+                            Lta[k, r + jr] = ax[0] * pw[0] + ax[1] * pw[1] + ax[2] * pw[2]
+                    else:
+                        R = xmat[idx].reshape(3, 3)
+                        E = extra.T @ R  # rotation error vector (world) as actual, reference 0
                         ang = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]]) * 0.5
-                        L["task_actual"][k, r:r + 3] = Rd @ ang
-                    r += nr
-                s = ctrl.update_into(q, qd, fm, fd, tau)
-                if not (np.isfinite(tau).all() and np.isfinite(q).all()):
+                        Lta[k, r:r + 3] = extra @ ang
+                tau = Ltau[k]
+                s = update_into(ctrl, q, qd, fm, Lfd[k], tau)
+                # a sum is finite iff every term is (or it overflowed, |x| > 1e307: diverged as well)
+                if not isfinite(float(tau.sum()) + float(q.sum())):
                     raise SimulationDiverged(t, k)
-                L["t"][k] = t
-                L["q"][k], L["qd"][k], L["tau"][k] = q, qd, tau
-                L["f_desired"][k], L["f_measured"][k] = fd, fm
-                L["f_hat"][k] = ctrl.f_hat
+                Lfh[k] = f_hat_of(ctrl)
                 if K:
-                    L["task_error"][k] = ctrl.task_error
-                L["status"][k] = s
-                L["moving"][k] = moving
-                for i, fc in enumerate(self.fcs):
-                    if has_R[i]:
-                        L["R"][k, i], L["active_state"][k, i] = fc.R, fc.active_state
+                    Lerr[k] = task_err_of(ctrl)
+                Lst[k] = s
+                for i, fc in fcs_R:
+                    LR[k, i] = fc.R
+                    Las[k, i] = fc.active_state
                 plant.step(tau)
-                if mj_d.warning[bad_qacc].number > n_bad0:
+                if warn.number > n_bad0:
                     # MuJoCo found a non-finite / huge acceleration and RESET the state itself:
                     # the run is invalid (without this check it continued from the reset state)
                     raise SimulationDiverged(t + H, k + 1, "MuJoCo reported an unstable simulation (bad qacc)")

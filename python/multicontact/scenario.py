@@ -78,6 +78,25 @@ class Command:
     def moving(self, t: float) -> bool:
         return self.type == "sinusoid" and self.start <= t < self.stop and self.amplitude != 0.0
 
+    def sample(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(value, rate, acceleration, moving) at the times of array ``t``: the same numbers as
+        calling the command at each time (hold / step / square vectorised with the same float
+        operations, sinusoids through the scalar formula)."""
+        t = np.asarray(t, float)
+        z = np.zeros_like(t)
+        if self.type == "hold":
+            return np.full_like(t, self.value), z, z.copy(), np.zeros(t.shape, bool)
+        if self.type == "step":
+            return np.where(t >= self.at, self.to, self.value).astype(float), z, z.copy(), np.zeros(t.shape, bool)
+        if self.type == "square":
+            on = (t >= self.start) & (t < self.stop)
+            phase = np.remainder(t - self.start, self.period) / self.period
+            v = np.where(on, np.where(phase < 0.5, self.high, self.low), self.value).astype(float)
+            return v, z, z.copy(), np.zeros(t.shape, bool)
+        vals = np.array([self(float(x)) for x in t], float).reshape(len(t), 3)
+        mov = np.array([self.moving(float(x)) for x in t], bool)
+        return vals[:, 0].copy(), vals[:, 1].copy(), vals[:, 2].copy(), mov
+
 
 _CMD_KEYS = {"hold": {"value"}, "step": {"value", "to", "at"},
              "square": {"value", "low", "high", "period", "start", "stop"},
@@ -148,6 +167,11 @@ class Scenario:
     # tangential sliding speed v_t: sliding_variance * min(1, v_t / sliding_speed_ref) [N^2]
     sliding_variance: float = 0.0
     sliding_speed_ref: float = 0.005  # [m/s]
+    # [s] time constant of a first-order low-pass on the contact's slip VELOCITY before its
+    # tangential speed enters the roughness model (0 = instantaneous): roughness noise comes from
+    # travelling over the surface profile; a contact vibrating in place (the loop's own reaction
+    # to the noise) does not travel, and without the filter that vibration fed the noise back
+    sliding_speed_filter: float = 0.0
     environments: dict = field(default_factory=dict)  # name -> SurfaceSpec
     contacts: list = field(default_factory=list)
     tasks: list = field(default_factory=list)
@@ -255,10 +279,12 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
     _check_keys(f, "controller_model", cm, {"inertia_scale"})
     sc.inertia_scale = _num(f, "controller_model.inertia_scale", cm.get("inertia_scale", 1.0), positive=True)
     noise = data.get("noise", {})
-    _check_keys(f, "noise", noise, {"variance", "sliding_variance", "sliding_speed_ref"})
+    _check_keys(f, "noise", noise, {"variance", "sliding_variance", "sliding_speed_ref", "sliding_speed_filter"})
     sc.noise_variance = _num(f, "noise.variance", noise.get("variance", 0.6), nonneg=True)
     sc.sliding_variance = _num(f, "noise.sliding_variance", noise.get("sliding_variance", 0.0), nonneg=True)
     sc.sliding_speed_ref = _num(f, "noise.sliding_speed_ref", noise.get("sliding_speed_ref", 0.005), positive=True)
+    sc.sliding_speed_filter = _num(f, "noise.sliding_speed_filter", noise.get("sliding_speed_filter", 0.0),
+                                   nonneg=True)
     envs = data.get("environment", {})
     _check_keys(f, "environment", envs, set(ENVIRONMENTS))
     for name, t in envs.items():

@@ -83,3 +83,77 @@ def capsule_plane_contact(axis_link, radius, pose, plane_point, plane_normal, to
     p_w = pa + radius * n
     gap = float(n @ (np.asarray(plane_point, float) - p_w))
     return {"point_link": to_link(p_w, pose), "point_world": p_w, "normal": n, "gap": gap, "s": s}
+
+
+# ---------------------------------------------------------------------------- servo-rate versions
+# The same formulas in plain Python floats for the 500 Hz loop (numpy calls on 3-vectors cost
+# ~1 us each; these cost a few us per contact in all).  Poses as (p, R) with p a 3-sequence and
+# R the 9 row-major entries of the rotation matrix (MuJoCo's xpos / xmat rows, ``.tolist()``).
+
+def _mv(R, x):
+    return (R[0] * x[0] + R[1] * x[1] + R[2] * x[2],
+            R[3] * x[0] + R[4] * x[1] + R[5] * x[2],
+            R[6] * x[0] + R[7] * x[1] + R[8] * x[2])
+
+
+def _mtv(R, x):
+    return (R[0] * x[0] + R[3] * x[1] + R[6] * x[2],
+            R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
+            R[2] * x[0] + R[5] * x[1] + R[8] * x[2])
+
+
+def _clip01(x):
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+class SphereTipFast:
+    """:func:`sphere_tip_contact` for a fixed centre (link frame), radius and unit normal."""
+
+    def __init__(self, centre_link, radius, normal_world):
+        self.c = tuple(float(x) for x in centre_link)
+        self.n = tuple(float(x) for x in _unit(normal_world))
+        self.r = float(radius)
+
+    def __call__(self, p, R):
+        """(point_link, normal, point_world) as float tuples."""
+        c, n, r = self.c, self.n, self.r
+        cw = _mv(R, c)
+        pw = (p[0] + cw[0] + r * n[0], p[1] + cw[1] + r * n[1], p[2] + cw[2] + r * n[2])
+        return _mtv(R, (pw[0] - p[0], pw[1] - p[1], pw[2] - p[2])), n, pw
+
+
+class CapsuleEdgeFast:
+    """:func:`capsule_edge_contact` (point_link, normal, point_world) for a fixed link capsule
+    axis and a fixed world edge (the controller's estimate: the edge at zero mount deflection)."""
+
+    def __init__(self, axis_link, radius, edge_world):
+        self.a0 = tuple(float(x) for x in axis_link[0])
+        self.ul = tuple(float(y) - float(x) for x, y in zip(axis_link[0], axis_link[1]))
+        self.b0 = tuple(float(x) for x in edge_world[0])
+        self.v = tuple(float(y) - float(x) for x, y in zip(edge_world[0], edge_world[1]))
+        self.C = sum(x * x for x in self.v)
+        self.r = float(radius)
+
+    def __call__(self, p, R):
+        a0l, b0, v, C = self.a0, self.b0, self.v, self.C
+        ra = _mv(R, a0l)
+        a0 = (p[0] + ra[0], p[1] + ra[1], p[2] + ra[2])
+        u = _mv(R, self.ul)
+        w0 = (a0[0] - b0[0], a0[1] - b0[1], a0[2] - b0[2])
+        A = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
+        B = u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+        D = u[0] * w0[0] + u[1] * w0[1] + u[2] * w0[2]
+        E = v[0] * w0[0] + v[1] * w0[1] + v[2] * w0[2]
+        den = A * C - B * B
+        s = _clip01((B * E - C * D) / den) if den > 1e-12 * A * C else 0.0
+        t = (B * s + E) / C
+        if t < 0.0 or t > 1.0:
+            t = _clip01(t)
+            s = _clip01((B * t - D) / A)
+        pa = (a0[0] + s * u[0], a0[1] + s * u[1], a0[2] + s * u[2])
+        d = (b0[0] + t * v[0] - pa[0], b0[1] + t * v[1] - pa[1], b0[2] + t * v[2] - pa[2])
+        ln = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) ** 0.5
+        n = (d[0] / ln, d[1] / ln, d[2] / ln)
+        r = self.r
+        pw = (pa[0] + r * n[0], pa[1] + r * n[1], pa[2] + r * n[2])
+        return _mtv(R, (pw[0] - p[0], pw[1] - p[1], pw[2] - p[2])), n, pw

@@ -42,6 +42,10 @@ class Plant:
                           for n, e in scene.envs.items()}
         self._pending: list[np.ndarray] = []
         self.step_count = 0
+        # mj_rnePostConstraint after each period's mj_forward (bodies' cfrc_ext etc.).  The
+        # force / torque sensors make mj_forward call it already, so with them it only repeats it.
+        self.rne_post_constraint = True
+        self._fwd_state = None
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -60,7 +64,7 @@ class Plant:
         q0 = self.scene.config.q_nominal if q0 is None else q0
         self.data.qpos[:6] = q0
         self.data.qvel[:6] = 0.0 if qd0 is None else qd0
-        mujoco.mj_forward(self.model, self.data)
+        self.forward()
         if tau0 is None:
             tau0 = self.gravity()
         self._pending = [np.array(tau0, float)] * self.delay_steps
@@ -82,22 +86,47 @@ class Plant:
     # ------------------------------------------------------------------ stepping
     def step(self, tau) -> None:
         """Advance one control period (``substeps`` physics steps) under the torque
-        computed ``delay_steps`` periods ago (zero-order hold); queue ``tau``."""
+        computed ``delay_steps`` periods ago (zero-order hold); queue ``tau``.
+
+        The state was left forwarded (mj_forward) by the previous period, and the applied
+        torque enters only MuJoCo's acceleration stage, so the first physics step of the period
+        is ``mj_step2`` (actuation, constraint solve, integration) on the position / velocity
+        stages that mj_forward already computed: the same numbers as a full mj_step, one
+        kinematics + collision pass fewer.  If qpos / qvel / time were changed since (by a
+        caller, without mj_forward) it falls back to a full mj_step."""
         tau = np.asarray(tau, float).reshape(6)
         if self.delay_steps > 0:
             self._pending.append(tau.copy())
             tau_now = self._pending.pop(0)
         else:
-            tau_now = tau
+            tau_now = tau.copy()
         self.applied_tau = tau_now
-        self.data.qfrc_applied[:] = 0.0
-        self.data.qfrc_applied[:6] = tau_now
-        for _ in range(self.substeps):
-            mujoco.mj_step(self.model, self.data)
+        m, d = self.model, self.data
+        d.qfrc_applied[:] = 0.0
+        d.qfrc_applied[:6] = tau_now
+        n = self.substeps
+        if n > 0 and self._forwarded():
+            mujoco.mj_step2(m, d)
+            n -= 1
+        for _ in range(n):
+            mujoco.mj_step(m, d)
         # make sensors / contacts consistent with the state the controller sees next
-        mujoco.mj_forward(self.model, self.data)
-        mujoco.mj_rnePostConstraint(self.model, self.data)
+        self.forward()
         self.step_count += 1
+
+    def forward(self) -> None:
+        """mj_forward (+ mj_rnePostConstraint: cacc / cfrc_int / cfrc_ext) at the current state;
+        remembers the state it was computed at (see :meth:`step`)."""
+        mujoco.mj_forward(self.model, self.data)
+        if self.rne_post_constraint:
+            mujoco.mj_rnePostConstraint(self.model, self.data)
+        d = self.data
+        self._fwd_state = (d.time, d.qpos.tobytes(), d.qvel.tobytes())
+
+    def _forwarded(self) -> bool:
+        st = self._fwd_state
+        d = self.data
+        return st is not None and st[0] == d.time and st[1] == d.qpos.tobytes() and st[2] == d.qvel.tobytes()
 
     # ------------------------------------------------------------------ sensing
     def measure(self, rng: np.random.Generator | None = None) -> dict:
