@@ -1,5 +1,6 @@
 """Command line: ``multicontact run SCENARIO``, ``multicontact reproduce``,
-``multicontact design [args]``.
+``multicontact design [args]``, ``multicontact attribute [SCENARIO] [--duration S] [--out FILE]``
+(one effect switched off at a time: multicontact.attribution).
 
 User errors (bad scenario, missing file, invalid controller set-up from the scenario:
 ScenarioError) print one line on stderr and exit with status 2, without a traceback.
@@ -93,6 +94,9 @@ def main(argv=None) -> int:
     if argv[:1] == ["design"]:
         from multicontact.force_control.report import main as design_main
         return design_main(argv[1:]) or 0
+    if argv[:1] == ["attribute"]:
+        from multicontact.attribution import main as attribute_main
+        return attribute_main(argv[1:]) or 0
     ap = argparse.ArgumentParser(prog="multicontact", description="Multiple contact control (Park & Khatib 2008)")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run one scenario (TOML file or shipped name)")
@@ -106,6 +110,8 @@ def main(argv=None) -> int:
     p.add_argument("--duration", type=float, default=None)
     p.add_argument("--quiet", action="store_true")
     sub.add_parser("design", help="force-controller design report (multicontact.force_control.report)")
+    sub.add_parser("attribute", help="switch one effect off at a time: settling / overshoot / ss error table "
+                   "(multicontact.attribution)")
     a = ap.parse_args(argv)
     from multicontact.experiment import SimulationDiverged
     from multicontact.metrics import InvalidLog

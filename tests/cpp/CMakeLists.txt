@@ -9,3 +9,8 @@ add_executable(test_no_alloc test_no_alloc.cpp)
 target_link_libraries(test_no_alloc PRIVATE multicontact::multicontact)
 target_include_directories(test_no_alloc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../bench)
 target_compile_definitions(test_no_alloc PRIVATE MULTICONTACT_MODELS_DIR="${MODELS_DIR}")
+
+# the README's C++ example
+add_executable(cpp_quickstart ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp_quickstart.cpp)
+target_link_libraries(cpp_quickstart PRIVATE multicontact::multicontact)
+target_compile_definitions(cpp_quickstart PRIVATE MULTICONTACT_MODELS_DIR="${MODELS_DIR}")

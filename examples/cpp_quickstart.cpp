@@ -1,0 +1,54 @@
+// The C++ core on its own: the PUMA560 with two contacts on the tool (the paper's 4.1),
+// an Active Observer per contact, orientation + wrist-x motion in the contact null space,
+// one servo cycle. Built against the installed package by tests/test_cpp_core.py:
+//   find_package(multicontact) ... target_link_libraries(app PRIVATE multicontact::multicontact)
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <multicontact/controller.hpp>
+#include <multicontact/force_control/aob.hpp>
+
+using namespace multicontact;
+
+// aob.md section 4: critically damped pair for a 2 % settling time, delay pole at 0.
+std::shared_ptr<Aob> designAob(double settling_time, double ks, double h) {
+  const double wn = 5.8335 / settling_time, a = std::exp(-wn * h);
+  AobParams p;
+  p.h = h;
+  p.ks = ks;
+  p.Td = h;
+  p.L.resize(3);
+  p.L << (1 - a) * (1 - a) / (ks * h * h), (1 - a) * (5 - a) / (2 * ks * h), 2 * (1 - a);
+  return std::make_shared<Aob>(p);  // Lc computed from L
+}
+
+int main(int argc, char** argv) {
+  const std::string models = argc > 1 ? argv[1] : MULTICONTACT_MODELS_DIR;
+  auto robot = RobotModel::fromFile(models + "/puma560.xml");
+  Controller ctrl(robot);
+  ctrl.addContact("table", ContactType::Point, "link6", Vector3d(0.10, 0, 0.165), Vector3d(0, 0, -1));
+  ctrl.addContact("board", ContactType::Point, "link6", Vector3d(0, -0.135, 0.03), Vector3d(0, -1, 0));
+  ctrl.setForceController("table", 0, designAob(0.23, 6000.0, 0.002));
+  ctrl.setForceController("board", 0, designAob(0.23, 6000.0, 0.002));
+  ctrl.addOrientationTask("tool", "link6", VectorXd::Constant(3, 100.0), VectorXd::Constant(3, 20.0));
+  Matrix3Xd x_axis(3, 1);
+  x_axis << 1, 0, 0;
+  ctrl.addPointTask("wrist_x", "link6", Vector3d::Zero(), x_axis, VectorXd::Constant(1, 100.0),
+                    VectorXd::Constant(1, 20.0));
+
+  VectorXd q(6), qdot = VectorXd::Zero(6);
+  q << 0.0, M_PI / 4, -M_PI, 0.0, -M_PI / 4, 0.0;
+  VectorXd f_measured = VectorXd::Constant(2, 5.0), f_desired = VectorXd::Constant(2, 10.0);
+  const std::uint32_t status = ctrl.update(q, qdot, f_measured, f_desired);  // no throw, no allocation
+  const ControllerData& d = ctrl.data();
+  std::printf("status %u, contact rank %d/%d (condition %.3g), task rank %d/%d\n", status,
+              d.contact.report.rank, d.contact.report.rows, d.contact.report.condition,
+              d.motion.report.rank, d.motion.report.rows);
+  std::printf("f_c* = [%.4f %.4f], F_c = [%.3f %.3f]\n", d.contact.f_star(0), d.contact.f_star(1),
+              d.contact.F(0), d.contact.F(1));
+  std::printf("Gamma =");
+  for (int i = 0; i < 6; ++i) std::printf(" %.4f", ctrl.torque()(i));
+  std::printf("\n");
+  return status == kOk && ctrl.torque().allFinite() ? 0 : 1;
+}

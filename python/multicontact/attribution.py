@@ -1,0 +1,261 @@
+"""Attribution of the simulated step response: switch one effect off at a time.
+
+    multicontact attribute [SCENARIO] [--duration S] [--out FILE]
+    python -m multicontact.attribution [SCENARIO] [--duration S] [--out FILE]
+
+Runs the scenario (a shipped name or a TOML path, default ``paper_4_2_static``) once per
+variant below and prints one markdown table: a row per variant, and for every contact the
+median and max 2 % settling time [s], the median overshoot [%] and the max
+|steady-state error| of the TRUE normal force [N] over the contact's force steps (as
+``multicontact.metrics.compute_metrics`` measures them: true force smoothed by a centred
+50 ms moving average, band max(2 % of the step, 3 std of the tail)), plus the contact's
+loss of contact [% of the samples after 0.5 s].  The designed settling time is 0.23 s.
+A run that diverges is listed as such (exit status 3); the other rows are still printed.
+
+Every variant is a pure function of the scenario's TOML dict (a modified deep copy),
+parsed with ``parse_scenario`` and run with ``run_scenario`` with the scenario's seed:
+
+===================  ==================================================================
+baseline             the scenario as it is
+no joint Coulomb     ``plant.joint_coulomb = false`` (the robot file's frictionloss off)
+no joint viscous     ``plant.joint_viscous = false`` (the robot file's joint damping off)
+no surface friction  ``environment.*.friction = 0``
+no sensor noise      ``noise.variance = 0`` and ``noise.sliding_variance = 0``
+no torque delay      ``plant.delay_steps = 0`` (torque applied in the period it is computed)
+fixed R              ``contacts[*].variance_estimate = "fixed"``, ``fixed_variance`` =
+                     ``noise.variance`` (the F/T sensor's true static variance; with
+                     surface roughness the true variance while sliding is larger)
+q_p = 10             ``contacts[*].observer_q = [1e-3, 1e-12, 1e-12, 10]`` (active-state
+                     weight 10x the default ``force_control.DEFAULT_Q``)
+exact model          no joint friction (Coulomb, viscous), no surface friction, no noise:
+                     the ``exact=True`` set-up of tests/test_experiments.py
+===================  ==================================================================
+
+"fixed R" is skipped (with a note) when the scenario has no sensor noise, since a
+fixed R must be > 0.  Not covered: the stiffness of the contact (a property of the
+scene, not a switch).
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import math
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+DEFAULT_SCENARIO = "paper_4_2_static"
+#: active-state weight of the "q_p = 10" variant (default q_p = 1, force_control.DEFAULT_Q)
+LARGE_QP = [1e-3, 1e-12, 1e-12, 10.0]
+
+
+class Skip(Exception):
+    """A variant that does not apply to this scenario (the message says why)."""
+
+
+def _no_coulomb(d):
+    d.setdefault("plant", {})["joint_coulomb"] = False
+
+
+def _no_viscous(d):
+    d.setdefault("plant", {})["joint_viscous"] = False
+
+
+def _no_surface_friction(d):
+    for e in d.get("environment", {}).values():
+        e["friction"] = 0.0
+
+
+def _no_noise(d):
+    n = d.setdefault("noise", {})
+    n["variance"] = 0.0
+    n["sliding_variance"] = 0.0
+
+
+def _no_delay(d):
+    d.setdefault("plant", {})["delay_steps"] = 0
+
+
+def _fixed_R(d):
+    var = d.get("noise", {}).get("variance", 0.6)  # the parser's default
+    if isinstance(var, (int, float)) and not isinstance(var, bool) and var <= 0:
+        raise Skip("the scenario has no sensor noise (noise.variance = 0): a fixed R must be > 0")
+    for c in d.get("contacts", []):
+        c["variance_estimate"] = "fixed"
+        c["fixed_variance"] = var
+
+
+def _large_qp(d):
+    for c in d.get("contacts", []):
+        c["observer_q"] = list(LARGE_QP)
+
+
+def _exact(d):
+    _no_coulomb(d)
+    _no_viscous(d)
+    _no_surface_friction(d)
+    _no_noise(d)
+
+
+#: (row label, modification of the scenario dict in place; None = unchanged)
+VARIANTS = [
+    ("baseline", None),
+    ("no joint Coulomb friction", _no_coulomb),
+    ("no joint viscous friction", _no_viscous),
+    ("no surface friction", _no_surface_friction),
+    ("no sensor noise", _no_noise),
+    ("no torque delay", _no_delay),
+    ("fixed R = noise variance", _fixed_R),
+    ("q_p = 10", _large_qp),
+    ("exact model", _exact),
+]
+
+
+def variant_dict(data: dict, modify) -> dict:
+    """A deep copy of the scenario dict with ``modify`` applied (the original is untouched)."""
+    d = copy.deepcopy(data)
+    if modify is not None:
+        modify(d)
+    return d
+
+
+def load_scenario_dict(scenario) -> tuple[dict, Path]:
+    """The TOML dict and file of a scenario (shipped name or path), validated by
+    ``load_scenario`` (a user error raises ScenarioError)."""
+    from multicontact.scenario import load_scenario
+    sc = load_scenario(scenario)
+    p = Path(sc.path)
+    return tomllib.loads(p.read_text()), p
+
+
+def _contact_row(cm: dict) -> dict:
+    ts = np.array([s["settling_time"] for s in cm["steps"]], float)
+    os_ = np.array([s["overshoot_pct"] for s in cm["steps"]], float)
+    ess = np.array([abs(s["ss_error_true"]) for s in cm["steps"]], float)
+    nan = float("nan")
+    fin = ts[np.isfinite(ts)]
+    return {"n_steps": len(ts), "n_unsettled": int(np.sum(~np.isfinite(ts))),
+            "settling_median": float(np.median(fin)) if len(fin) else nan,
+            "settling_max": float(np.max(fin)) if len(fin) else nan,
+            "overshoot_median": float(np.median(os_)) if len(os_) else nan,
+            "ss_error_max": float(np.max(ess)) if len(ess) else nan,
+            "contact_loss_pct": 100.0 * cm["contact_loss_fraction"]}
+
+
+def attribute(scenario=DEFAULT_SCENARIO, duration=None, progress=None) -> dict:
+    """Run every variant; returns {"scenario", "file", "duration", "contacts", "rows": [
+    {"variant", "status" (ok | skipped | diverged), "note", "wall_s", "contacts": {name: row}}]}."""
+    from multicontact.experiment import SimulationDiverged, run_scenario
+    from multicontact.metrics import InvalidLog, compute_metrics
+    from multicontact.scenario import ScenarioError, parse_scenario
+
+    data, path = load_scenario_dict(scenario)
+    base = parse_scenario(data, path)
+    dur = float(duration if duration is not None else base.duration)
+    out = {"scenario": base.name, "file": str(path), "duration": dur,
+           "contacts": [c.name for c in base.contacts], "rows": []}
+    for label, modify in VARIANTS:
+        row = {"variant": label, "status": "ok", "note": "", "wall_s": 0.0, "contacts": {}}
+        try:
+            d = variant_dict(data, modify)
+            sc = parse_scenario(d, path)
+            t0 = time.perf_counter()
+            res = run_scenario(sc, duration=dur)
+            met = compute_metrics(res.log)
+            row["wall_s"] = time.perf_counter() - t0
+            row["contacts"] = {n: _contact_row(cm) for n, cm in met["contacts"].items()}
+            unsettled = sum(r["n_unsettled"] for r in row["contacts"].values())
+            if unsettled:
+                row["note"] = f"{unsettled} step(s) not settled by the next edge (left out of settling)"
+        except Skip as e:
+            row.update(status="skipped", note=str(e))
+        except ScenarioError as e:  # the variant's keys are not valid for this scenario
+            if modify is None:  # the scenario itself cannot run: a user error
+                raise
+            row.update(status="skipped", note=f"not applicable: {e}")
+        except (SimulationDiverged, InvalidLog) as e:
+            row.update(status="diverged", note=str(e))
+        out["rows"].append(row)
+        if progress is not None:
+            print(f"  {label}: {row['status']} ({row['wall_s']:.1f} s wall)", file=progress, flush=True)
+    return out
+
+
+def _f(v, spec):
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def markdown(res: dict) -> str:
+    names = res["contacts"]
+    cols = ["ts med [s]", "ts max [s]", "OS med [%]", "max abs ss err [N]", "loss [%]"]
+    head = ["variant"] + [f"{n} {c}" for n in names for c in cols] + ["note"]
+    lines = [f"## Attribution: {res['scenario']} ({res['duration']:g} s simulated per variant)", "",
+             "One effect off per row (python/multicontact/attribution.py). ts = 2 % settling time of the "
+             "true normal force (designed 0.23 s), OS = overshoot, ss err = steady-state error of the true "
+             "force, over each contact's force steps; loss = samples without contact after 0.5 s.", "",
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in res["rows"]:
+        cells = [r["variant"]]
+        for n in names:
+            c = r["contacts"].get(n)
+            if c is None:
+                cells += ["-"] * len(cols)
+            else:
+                cells += [_f(c["settling_median"], ".2f"), _f(c["settling_max"], ".2f"),
+                          _f(c["overshoot_median"], ".0f"), _f(c["ss_error_max"], ".2f"),
+                          _f(c["contact_loss_pct"], ".1f")]
+        note = r["note"] if r["status"] == "ok" else f"{r['status'].upper()}: {r['note']}"
+        cells.append(note.replace("|", "/"))
+        lines.append("| " + " | ".join(cells) + " |")
+    wall = sum(r["wall_s"] for r in res["rows"])
+    lines += ["", f"Wall time of the runs: {wall:.1f} s."]
+    return "\n".join(lines) + "\n"
+
+
+def _positive(s: str) -> float:
+    try:
+        v = float(s)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {s!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {s!r}")
+    return v
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="multicontact attribute",
+                                 description="Switch one effect off at a time and tabulate settling, "
+                                             "overshoot, steady-state error and contact loss per contact.")
+    ap.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO,
+                    help=f"shipped scenario name or TOML path (default {DEFAULT_SCENARIO})")
+    ap.add_argument("--duration", type=_positive, default=None, help="simulated time per variant [s] "
+                    "(default: the scenario's)")
+    ap.add_argument("--out", type=Path, default=None, help="also write the table to this markdown file")
+    a = ap.parse_args(argv)
+    from multicontact.scenario import ScenarioError
+    t0 = time.perf_counter()
+    try:
+        res = attribute(a.scenario, a.duration, progress=sys.stderr)
+    except ScenarioError as e:
+        print(f"multicontact: error: {e}", file=sys.stderr)
+        return 2
+    text = markdown(res)
+    sys.stdout.write(text)
+    if a.out is not None:
+        try:
+            a.out.parent.mkdir(parents=True, exist_ok=True)
+            a.out.write_text(text)
+        except OSError as e:
+            print(f"multicontact: error: cannot write {a.out}: {e}", file=sys.stderr)
+            return 2
+        print(f"wrote {a.out}", file=sys.stderr)
+    print(f"attribution of {res['scenario']}: {len(res['rows'])} variants in "
+          f"{time.perf_counter() - t0:.1f} s wall", file=sys.stderr)
+    return 3 if any(r["status"] == "diverged" for r in res["rows"]) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,55 @@
+"""``multicontact attribute``: one effect off at a time; the exact-model row is the design."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import multicontact
+from multicontact.attribution import VARIANTS, variant_dict
+
+ROOT = Path(__file__).parents[1]
+_PKG_PARENT = str(Path(multicontact.__file__).resolve().parents[1])
+ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in (_PKG_PARENT, os.environ.get("PYTHONPATH")) if p),
+           MPLBACKEND="Agg")
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "multicontact.cli", *args], capture_output=True, text=True,
+                          env=ENV, cwd=ROOT, timeout=120)
+
+
+def _table(text):
+    """{variant: {column: cell}} of the markdown table."""
+    rows = [ln for ln in text.splitlines() if ln.startswith("| ")]
+    head = [c.strip() for c in rows[0].strip("|").split("|")]
+    return {cells[0]: dict(zip(head, cells)) for cells in
+            ([c.strip() for c in ln.strip("|").split("|")] for ln in rows[1:])}
+
+
+def test_attribute_table_and_exact_model_settles_in_design_time(tmp_path):
+    # 3 s of 4.2 static: the forearm square's edges at 1 s and 2 s
+    out = tmp_path / "attr.md"
+    r = _cli("attribute", "paper_4_2_static", "--duration", "3", "--out", str(out))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert out.read_text() == r.stdout
+    tab = _table(r.stdout)
+    assert set(tab) == {label for label, _ in VARIANTS}
+    exact = tab["exact model"]
+    for col in ("forearm ts med [s]", "forearm ts max [s]"):
+        assert abs(float(exact[col]) - 0.23) <= 0.2 * 0.23, (col, exact[col])
+    assert float(exact["forearm OS med [%]"]) < 5.0
+    # the friction + noise baseline is slower than designed (the effect the table attributes)
+    assert float(tab["baseline"]["forearm ts med [s]"]) > 1.2 * 0.23
+
+
+def test_variants_are_pure_and_user_errors_exit_2(tmp_path):
+    import tomllib
+    src = (ROOT / "python/multicontact/scenarios/paper_4_2_static.toml").read_text()
+    d = tomllib.loads(src)
+    for _, modify in VARIANTS:
+        variant_dict(d, modify)
+    assert d == tomllib.loads(src)  # the scenario dict is never modified in place
+    r = _cli("attribute", str(tmp_path / "missing.toml"), "--duration", "0.1")
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "not found" in r.stderr
+    r = _cli("attribute", "--duration", "-1")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
