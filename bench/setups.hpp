@@ -20,15 +20,7 @@ namespace mcbench {
 using namespace multicontact;
 
 inline std::shared_ptr<Aob> makeAob(double ks) {
-  // aob.md section 4: critically damped pair at wn = 5.8335 / 0.23 s, delay pole at 0.
-  const double h = 0.002, wn = 5.8335 / 0.23, a = std::exp(-wn * h);
-  AobParams p;
-  p.h = h;
-  p.ks = ks;
-  p.Td = h;
-  p.L.resize(3);
-  p.L << (1 - a) * (1 - a) / (ks * h * h), (1 - a) * (5 - a) / (2 * ks * h), 2 * (1 - a);
-  return std::make_shared<Aob>(p);
+  return std::make_shared<Aob>(aobDesign(0.23, ks, 0.002));  // the paper's 0.23 s at 500 Hz
 }
 
 struct Setup {

@@ -11,26 +11,15 @@
 
 using namespace multicontact;
 
-// aob.md section 4: critically damped pair for a 2 % settling time, delay pole at 0.
-std::shared_ptr<Aob> designAob(double settling_time, double ks, double h) {
-  const double wn = 5.8335 / settling_time, a = std::exp(-wn * h);
-  AobParams p;
-  p.h = h;
-  p.ks = ks;
-  p.Td = h;
-  p.L.resize(3);
-  p.L << (1 - a) * (1 - a) / (ks * h * h), (1 - a) * (5 - a) / (2 * ks * h), 2 * (1 - a);
-  return std::make_shared<Aob>(p);  // Lc computed from L
-}
-
 int main(int argc, char** argv) {
   const std::string models = argc > 1 ? argv[1] : MULTICONTACT_MODELS_DIR;
   auto robot = RobotModel::fromFile(models + "/puma560.xml");
   Controller ctrl(robot);
   ctrl.addContact("table", ContactType::Point, "link6", Vector3d(0.10, 0, 0.165), Vector3d(0, 0, -1));
   ctrl.addContact("board", ContactType::Point, "link6", Vector3d(0, -0.135, 0.03), Vector3d(0, -1, 0));
-  ctrl.setForceController("table", 0, designAob(0.23, 6000.0, 0.002));
-  ctrl.setForceController("board", 0, designAob(0.23, 6000.0, 0.002));
+  // one Active Observer per contact row, designed for the paper's 0.23 s at 500 Hz (aob.md)
+  ctrl.setForceController("table", 0, std::make_shared<Aob>(aobDesign(0.23, 6000.0, 0.002)));
+  ctrl.setForceController("board", 0, std::make_shared<Aob>(aobDesign(0.23, 6000.0, 0.002)));
   ctrl.addOrientationTask("tool", "link6", VectorXd::Constant(3, 100.0), VectorXd::Constant(3, 20.0));
   Matrix3Xd x_axis(3, 1);
   x_axis << 1, 0, 0;

@@ -402,3 +402,16 @@ def test_report_module_entry():
                         "--duration", "0.5"], capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == 0, r.stderr
     assert "AOB" in r.stdout
+
+
+def test_cpp_closed_form_design_matches_python_design():
+    """The C++ aobDesign (used by C++ users and the benchmarks) equals the Python design
+    (Ackermann on the discretised plant) and aob.md's numbers."""
+    from multicontact._core import aob_design
+    for ks, ts in ((6000.0, 0.23), (3000.0, 0.23), (1.0, 5.8335 / 50.0)):
+        p = aob_design(ts, ks, 0.002)
+        d = design_aob(ts, ks, 0.002)
+        np.testing.assert_allclose(p.L, d.L, rtol=1e-10)
+    np.testing.assert_allclose(aob_design(0.23, 6000.0, 0.002).L, [0.1019329, 0.0083454, 0.0989220], rtol=5e-6)
+    with pytest.raises(ValueError, match="settling time"):
+        aob_design(0.01, 6000.0, 0.002)

@@ -86,6 +86,21 @@ double aobReferenceGain(const Eigen::MatrixXd& Phi_d, const Eigen::VectorXd& Gam
   return 1.0 / dc;
 }
 
+AobParams aobDesign(double settling_time, double ks, double h) {
+  if (!std::isfinite(h) || h <= 0.0) bad("servo period h must be finite and > 0 (got " + num(h) + ")");
+  if (!std::isfinite(ks) || ks <= 0.0) bad("stiffness ks must be finite and > 0 (got " + num(ks) + ")");
+  if (!std::isfinite(settling_time) || settling_time < 10.0 * h)
+    bad("settling time must be at least 10 servo periods (got " + num(settling_time) + " s)");
+  const double wn = 5.8335 / settling_time, a = std::exp(-wn * h);
+  AobParams p;
+  p.h = h;
+  p.ks = ks;
+  p.Td = h;
+  p.L.resize(3);
+  p.L << (1 - a) * (1 - a) / (ks * h * h), (1 - a) * (5 - a) / (2 * ks * h), 2 * (1 - a);
+  return p;  // Lc (= L1 here) is computed by the Aob constructor
+}
+
 Aob::Aob(const AobParams& params) : p_(params) {
   Eigen::MatrixXd Phi_d;
   Eigen::VectorXd Gam_d;

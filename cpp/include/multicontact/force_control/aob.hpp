@@ -51,6 +51,13 @@ struct AobParams {
   bool fixed_R = false;       ///< true: R = R_init always (no on-line variance)
 };
 
+/// AobParams for a 2 % settling time with the closed form of aob.md section 4 (Td = h,
+/// critically damped pair z = e^{-wn h} with wn = 5.8335 / settling_time, delay pole at 0):
+///   L1 = (1 - a)^2 / (ks h^2),  L2 = (1 - a)(5 - a) / (2 ks h),  L3 = 2 (1 - a).
+/// Other pole choices and Td: multicontact.force_control.design (Python). Throws
+/// std::invalid_argument on non-positive inputs or a settling time under 10 samples.
+AobParams aobDesign(double settling_time, double ks, double h);
+
 class Aob : public ForceController {
  public:
   /// Validates the parameters (std::invalid_argument naming the offending one), builds
