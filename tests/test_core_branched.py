@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import multicontact as mc
-from reference import RefContact, RefTask, Reference, rel_err
+from core_cases import add_contacts
+from reference import RefTask, Reference, rel_err
 
 X, Y, Z = np.eye(3)
 CONTACTS = [  # name, kind, link, point, normal, axes  (as bench/setups.hpp)
@@ -24,15 +25,7 @@ def setup():
     robot = mc.load_robot("humanoid31")
     ctrl = mc.Controller(robot)
     ctrl.set_posture(robot.neutral(), 0.0, 0.0)
-    refs = []
-    for name, kind, link, p, n, axes in CONTACTS:
-        if kind == "point":
-            ctrl.add_point_contact(name, link, p, n)
-        elif kind == "line":
-            ctrl.add_line_contact(name, link, p, n, axes[0])
-        else:
-            ctrl.add_plane_contact(name, link, p, n, axes[0], axes[1])
-        refs.append(RefContact(link, np.array(p, float), n, list(axes)))
+    refs = add_contacts(ctrl, CONTACTS)
     ctrl.add_joint_task("joints", ["neck_yaw", "right_wrist_yaw"], 100.0, 20.0)
     ctrl.add_point_task("left_hand_yz", "left_hand", [0, 0, -0.06], [[0, 1, 0], [0, 0, 1]], 100.0, 20.0)
     ctrl.set_task_reference("joints", [0.1, -0.2], [0.3, 0.0], [1.0, 0.5])
