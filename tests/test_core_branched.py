@@ -56,3 +56,34 @@ def test_branched_tree_matches_dense_reference(setup):
             assert err < 1e-9, f"{name}: {err:.2e}"
         checked += 1
     assert checked >= 10
+
+
+def test_floating_base_matches_dense_reference(tmp_path):
+    """humanoid31 with a free-flyer root (MJCF freejoint: nq = 38, nv = 37): the 6-DOF root
+    joint is a chain of six dofs in the tree factorisation. The control law itself assumes
+    every DOF actuated (the paper's fixed-base setting): Gamma includes the base wrench."""
+    src = open(mc.model_path("humanoid31")).read()
+    path = tmp_path / "humanoid31_free.xml"
+    path.write_text(src.replace('<body name="pelvis" pos="0 0 1.0">',
+                                '<body name="pelvis" pos="0 0 1.0">\n      <freejoint name="root"/>'))
+    robot = mc.RobotModel.from_file(str(path))
+    assert (robot.nq, robot.nv) == (38, 37)
+    ctrl = mc.Controller(robot)
+    ctrl.set_posture(robot.neutral(), 0.0, 0.0)
+    crefs = add_contacts(ctrl, CONTACTS[:3])
+    ctrl.add_orientation_task("head", "head", 10.0, 5.0)
+    trefs = [RefTask("orientation", link="head")]
+    ref = Reference(str(path))
+    rng = np.random.default_rng(1)
+    q = robot.neutral()
+    q[7:] += rng.normal(0, 0.2, robot.nq - 7)
+    quat = rng.normal(size=4)
+    q[3:7] = quat / np.linalg.norm(quat)  # Pinocchio's x, y, z, w
+    v = rng.normal(0, 0.3, robot.nv)
+    m = len(ctrl.contact_rows)
+    f_star, f_hat = rng.normal(0, 1, m), rng.normal(5, 1, m)
+    assert ctrl.compute_torques(q, v, f_star, f_hat) == 0
+    out = ref.compute(q, v, crefs, trefs, f_star, f_hat, fm_star=ctrl.f_m_star)
+    for name in ["Jc", "Jc_dot_qdot", "Lambda_c", "mu_c", "p_c", "F_c", "Jm", "Lambda_mc", "F_m", "Gamma"]:
+        err = rel_err(getattr(ctrl, name), out[name])
+        assert err < 1e-9, f"{name}: {err:.2e}"
