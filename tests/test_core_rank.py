@@ -49,7 +49,7 @@ def test_nearly_parallel_contacts_transition_smoothly(robot):
         taus.append(ctrl.tau.copy())
         assert np.isfinite(ctrl.tau).all()
     norms = [np.linalg.norm(t) for t in taus]
-    assert max(norms) < 1e3 * norms[0]  # bounded through the singularity
+    assert max(norms) < 10 * norms[0]  # bounded through the singularity
 
 
 def test_one_dof_link_accepts_only_one_row(robot):
@@ -107,3 +107,96 @@ def test_contact_at_a_pose_where_the_link_cannot_move_along_its_normal(robot):
     assert status & mc.Status.CONTACT_RANK_DEFICIENT
     assert ctrl.contact_report["rank"] == 0
     assert np.isfinite(ctrl.tau).all()
+
+
+def elbow_singular_setup(robot, q3):
+    """PUMA at the elbow singularity: a contact at the wrist centre pushing along the
+    shoulder-wrist line, which the arm cannot move along when it is stretched."""
+    q = np.array([0.2, -0.5, q3, 0.3, 0.4, 0.1])
+    _, p_w = robot.link_pose(q, "link5")
+    _, p_s = robot.link_pose(q, "link2")
+    n = (p_w - p_s) / np.linalg.norm(p_w - p_s)
+    ctrl = mc.Controller(robot)
+    ctrl.set_posture(q, 0.0, 0.0)
+    ctrl.add_point_contact("a", "link5", [0, 0, 0], n)
+    return ctrl, q
+
+
+def test_a_row_that_fades_out_is_regularised_not_trusted(robot):
+    """A single row whose size goes to zero at a singular pose (no dependent rows at all):
+    Lambda_c must stay bounded by max_effective_mass, the status must say so, and the
+    torque must go continuously to zero instead of blowing up."""
+    from scipy.optimize import minimize_scalar
+
+    def size(q3):
+        c, q = elbow_singular_setup(robot, q3)
+        c.compute_torques(q, np.zeros(6), np.array([1.0]), np.array([0.0]))
+        return c.Lambda_c_inv[0, 0]
+
+    q3s = minimize_scalar(size, bounds=(-2.0, -1.0), method="bounded", options={"xatol": 1e-12}).x
+    assert size(q3s) < 1e-12  # really singular there
+    taus = []
+    for dq in [3e-1, 1e-1, 3e-2, 1e-2, 1e-3, 1e-5, 0.0, -1e-5, -1e-3, -1e-2, -1e-1]:
+        c, q = elbow_singular_setup(robot, q3s + dq)
+        status = c.compute_torques(q, np.zeros(6), np.array([1.0]), np.array([0.0]))
+        assert c.Lambda_c[0, 0] <= 1e4 * (1 + 1e-9)  # max_effective_mass
+        assert np.isfinite(c.tau).all() and np.linalg.norm(c.tau) < 1e4
+        if abs(dq) <= 1e-2:
+            assert status & mc.Status.CONTACT_RANK_DEFICIENT, dq
+        taus.append(np.linalg.norm(c.tau))
+    assert taus[6] < 1e-6  # at the singularity the row gets no force
+    # regular far away: the exact inverse, no flag
+    c, q = elbow_singular_setup(robot, q3s + 0.8)
+    assert c.compute_torques(q, np.zeros(6), np.array([1.0]), np.array([0.0])) == 0
+
+
+def test_a_task_row_inside_the_contact_space_is_flagged(robot):
+    """A point task whose first axis is the contact's normal at the contact point: that row
+    has nothing left in the contact null space. Flagged, bounded, and the contact is still
+    decoupled (the null-space projection protects it)."""
+    ctrl = mc.Controller(robot)
+    ctrl.set_posture(robot.neutral(), 0.0, 0.0)
+    n = np.array([0.0, 0.0, -1.0])
+    ctrl.add_point_contact("table", "link6", [0, 0, 0.165], n)
+    ctrl.add_point_task("tip", "link6", [0, 0, 0.165], [n, [1.0, 0.0, 0.0]], 100.0, 20.0)
+    ctrl.set_task_reference("tip", [0.05, 0.3])
+    status = ctrl.compute_torques(Q, V, np.array([0.5]), np.array([5.0]))
+    assert status & mc.Status.TASK_RANK_DEFICIENT
+    assert ctrl.task_report["degenerate_rows"] == [0] and ctrl.task_report["rank"] == 1
+    assert np.abs(ctrl.Lambda_mc).max() <= 1e4 * (1 + 1e-9)
+    assert np.isfinite(ctrl.tau).all()
+    acc = ctrl.Jc @ np.linalg.solve(ctrl.A, ctrl.tau - ctrl.h) + ctrl.Jc_dot_qdot
+    expected = np.array([0.5]) + ctrl.Jc @ np.linalg.solve(ctrl.A, ctrl.Jc.T @ np.array([5.0]))
+    np.testing.assert_allclose(acc, expected, rtol=1e-8, atol=1e-8)
+
+
+def test_damped_inverse_is_continuous_through_the_tolerance(robot):
+    """Two contacts turning parallel: the torque is a continuous function of the angle, also
+    where the damping switches on (decided on eigenvalues, not on a pivot): refining the
+    sweep 4x shrinks the largest step about 4x (a jump would not shrink)."""
+    ctrl = mc.Controller(robot)
+    ctrl.set_posture(robot.neutral(), 0.0, 0.0)
+    ctrl.add_point_contact("a", "link6", [0, 0, 0.165], [0, 0, -1])
+    ctrl.add_point_contact("b", "link6", [0, 0, 0.165], [0, 0, -1])
+
+    def sweep(n):
+        taus, flags = [], []
+        for th in np.linspace(0.2, 0.0, n):
+            ctrl.set_contact_geometry("b", [0, 0, 0.165], [np.sin(th), 0, -np.cos(th)])
+            st = ctrl.compute_torques(Q, V, np.array([1.0, 1.0]), np.zeros(2))
+            flags.append(bool(st & mc.Status.CONTACT_RANK_DEFICIENT))
+            assert np.abs(ctrl.Lambda_c).max() <= 1e4 * (1 + 1e-9)  # max_effective_mass
+            taus.append(ctrl.tau.copy())
+        return np.linalg.norm(np.diff(np.array(taus), axis=0), axis=1).max(), flags
+
+    coarse, flags = sweep(201)
+    fine, _ = sweep(801)
+    assert not flags[0] and flags[-1]  # the damping does switch on in the sweep
+    assert fine < 0.4 * coarse, (fine, coarse)
+
+
+def test_row_capacity_limits(robot):
+    with pytest.raises(ValueError, match="max_task_rows must be at most 64"):
+        mc.Controller(robot, max_task_rows=100)
+    with pytest.raises(ValueError, match="max_effective_mass"):
+        mc.Controller(robot, max_effective_mass=0.0)

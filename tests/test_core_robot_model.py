@@ -56,3 +56,7 @@ def test_unreadable_or_invalid_robot_files(tmp_path):
     other.write_text("<sdf/>")
     with pytest.raises(ValueError, match="unknown extension"):
         mc.RobotModel.from_file(str(other))
+    plain = tmp_path / "robot"
+    plain.write_text("<robot/>")
+    with pytest.raises(ValueError, match=r"robot file '.*robot': unknown extension '\.'"):
+        mc.RobotModel.from_file(str(plain))

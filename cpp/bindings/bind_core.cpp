@@ -208,7 +208,7 @@ void bind_core(nb::module_& m) {
       .def("__init__", [](Controller* self, std::shared_ptr<RobotModel> robot, int max_contact_rows,
                           int max_task_rows, const std::string& rank_strategy,
                           const std::string& task_rank_strategy, double contact_tolerance,
-                          double task_tolerance) {
+                          double task_tolerance, double max_effective_mass, double max_effective_inertia) {
              ControllerOptions o;
              o.max_contact_rows = max_contact_rows;
              o.max_task_rows = max_task_rows;
@@ -216,10 +216,13 @@ void bind_core(nb::module_& m) {
              o.task_rank_strategy = parseStrategy(task_rank_strategy);
              o.contact_tolerance = contact_tolerance;
              o.task_tolerance = task_tolerance;
+             o.max_effective_mass = max_effective_mass;
+             o.max_effective_inertia = max_effective_inertia;
              new (self) Controller(robot, o);
            }, "robot"_a, "max_contact_rows"_a = 0, "max_task_rows"_a = 0,
            "rank_strategy"_a = "damped", "task_rank_strategy"_a = "damped",
-           "contact_tolerance"_a = 1e-4, "task_tolerance"_a = 1e-4)
+           "contact_tolerance"_a = 1e-4, "task_tolerance"_a = 1e-4,
+           "max_effective_mass"_a = 1e4, "max_effective_inertia"_a = 1e3)
       .def_prop_ro("robot", [](const Controller& c) {
         return std::const_pointer_cast<RobotModel>(c.robotPtr());
       })

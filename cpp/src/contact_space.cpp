@@ -6,6 +6,9 @@ ContactSpace::ContactSpace(int nv, int n)
     : Jc(RowMatrixXd::Zero(n, nv)),
       Jc_dot_qdot(VectorXd::Zero(n)),
       velocity(VectorXd::Zero(n)),
+      angular(VectorXd::Zero(n)),
+      max_size(VectorXd::Zero(n)),
+      size(VectorXd::Zero(n)),
       W(RowMatrixXd::Zero(n, nv)),
       Lambda_inv(MatrixXd::Zero(n, n)),
       Lambda(MatrixXd::Zero(n, n)),
@@ -28,7 +31,7 @@ void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowM
 }
 
 void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSpace& cs,
-                         RankStrategy strategy, double tolerance) {
+                         const RankOptions& rank) {
   const int m = cs.m;
   if (m == 0) {
     cs.report = RankReport{};
@@ -38,7 +41,11 @@ void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSp
   auto Linv = cs.Lambda_inv.topLeftCorner(m, m);
   projectRows(model, rd, m, cs.Jc, cs.W, Linv, t);          // eq. 6, and J_c A^-1 (b + g)
   auto Lambda = cs.Lambda.topLeftCorner(m, m);
-  cs.report = robustInverse(Linv, Lambda, cs.inv, strategy, tolerance);
+  auto max_size = cs.max_size.head(m);
+  for (int i = 0; i < m; ++i) max_size(i) = cs.angular(i) > 0 ? rank.max_inertia : rank.max_mass;
+  // rows scaled by their own size: pivots = sin^2 of the angle to the rows before
+  cs.size.head(m) = Linv.diagonal();  // contiguous copy: a strided Ref would allocate
+  cs.report = robustInverse(Linv, Lambda, cs.inv, rank.strategy, rank.tolerance, cs.size.head(m), max_size);
   t -= cs.Jc_dot_qdot.head(m);
   cs.mu_p.head(m).noalias() = Lambda.lazyProduct(t);        // eq. 9 + 10
 }

@@ -87,7 +87,8 @@ void checkControllability(const RobotModel& model, const std::vector<Contact>& c
 
 void contactJacobian(const RobotModel& model, const RobotData& data,
                      const std::vector<Contact>& contacts, RowMatrixXd& Jc,
-                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity) {
+                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity,
+                     Eigen::Ref<VectorXd> angular) {
   int r = 0;
   Vector3d p, vel, acc, w, wacc;
   for (const auto& c : contacts) {
@@ -96,17 +97,20 @@ void contactJacobian(const RobotModel& model, const RobotData& data,
     pointRow(model, data, c.link, p, c.normal, Jc.row(r));  // eq. 1: n^T J_v
     bias(r) = c.normal.dot(acc);
     velocity(r) = c.normal.dot(vel);
+    angular(r) = 0.0;
     ++r;
     if (c.type == ContactType::Point) continue;
     angularState(model, data, c.link, w, wacc);
     angularRow(model, data, c.link, c.axis1, Jc.row(r));  // moment row (Fig. 4b)
     bias(r) = c.axis1.dot(wacc);
     velocity(r) = c.axis1.dot(w);
+    angular(r) = 1.0;
     ++r;
     if (c.type == ContactType::Line) continue;
     angularRow(model, data, c.link, c.axis2, Jc.row(r));  // second moment row (Fig. 4c)
     bias(r) = c.axis2.dot(wacc);
     velocity(r) = c.axis2.dot(w);
+    angular(r) = 1.0;
     ++r;
   }
 }

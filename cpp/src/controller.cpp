@@ -25,9 +25,14 @@ ControllerOptions sized(ControllerOptions o, const RobotModel& robot) {
   if (o.max_task_rows <= 0) o.max_task_rows = robot.nv();
   if (o.max_contact_rows > 64)
     throw std::invalid_argument("max_contact_rows must be at most 64");
+  if (o.max_task_rows > 64)
+    throw std::invalid_argument("max_task_rows must be at most 64");
   if (!(o.contact_tolerance > 0 && o.contact_tolerance < 1) ||
       !(o.task_tolerance > 0 && o.task_tolerance < 1))
     throw std::invalid_argument("rank tolerances must lie in (0, 1)");
+  if (!(o.max_effective_mass > 0) || !(o.max_effective_inertia > 0) ||
+      !std::isfinite(o.max_effective_mass) || !std::isfinite(o.max_effective_inertia))
+    throw std::invalid_argument("max_effective_mass and max_effective_inertia must be finite and > 0");
   return o;
 }
 }  // namespace
@@ -291,7 +296,7 @@ bool Controller::beginCycle(const Eigen::Ref<const VectorXd>& q,
     ContactSpace& cs = d.contact;
     cs.m = activeRows(contacts_);
     contactJacobian(*robot_, d.robot, contacts_, cs.Jc, cs.Jc_dot_qdot.head(cs.m),
-                    cs.velocity.head(cs.m));
+                    cs.velocity.head(cs.m), cs.angular.head(cs.m));
     return true;
   }
   d.tau.setZero();
@@ -380,14 +385,18 @@ void Controller::finishCycle() {
   MotionSpace& ms = d.motion;
   const int m = cs.m;
 
-  computeContactSpace(*robot_, rd, cs, options_.contact_rank_strategy, options_.contact_tolerance);
+  const RankOptions contact_rank{options_.contact_rank_strategy, options_.contact_tolerance,
+                                 options_.max_effective_mass, options_.max_effective_inertia};
+  const RankOptions task_rank{options_.task_rank_strategy, options_.task_tolerance,
+                              options_.max_effective_mass, options_.max_effective_inertia};
+  computeContactSpace(*robot_, rd, cs, contact_rank);
   if (cs.report.regularized) d.status |= kContactRankDeficient;
 
   ms.k = activeTaskRows(tasks_);
   const int k = ms.k;
   motionTaskRows(*robot_, rd, tasks_, ms.Jm, ms.Jm_dot_qdot.head(k), ms.f_star.head(k),
-                 ms.error.head(k));
-  computeMotionSpace(*robot_, rd, cs, ms, options_.task_rank_strategy, options_.task_tolerance);
+                 ms.error.head(k), ms.angular.head(k));
+  computeMotionSpace(*robot_, rd, cs, ms, task_rank);
   if (ms.report.regularized) d.status |= kTaskRankDeficient;
 
   contactControlForce(cs, options_.contact_rank_strategy);  // eq. 11

@@ -54,7 +54,9 @@ void symmetricEigen(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::VectorXd> e
 }
 
 RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> Minv,
-                         RobustInverseWorkspace& ws, RankStrategy strategy, double tol) {
+                         RobustInverseWorkspace& ws, RankStrategy strategy, double tol,
+                         const Eigen::Ref<const Eigen::VectorXd>& reference,
+                         const Eigen::Ref<const Eigen::VectorXd>& max_size) {
   const int m = static_cast<int>(M.rows());
   RankReport r;
   r.rows = m;
@@ -63,25 +65,30 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   auto C = ws.C.topLeftCorner(m, m);
   auto L = ws.L.topLeftCorner(m, m);
 
-  // C = S M S with S = diag(M)^-1/2; a zero (or non-finite) diagonal marks a row that the
-  // robot cannot move at all in this state: degenerate from the start.
+  // C = S M S with s_i = 1 / sqrt(max(r_i, f_i)), f_i = 1 / (tol max_i).
   for (int i = 0; i < m; ++i) {
-    const double d = M(i, i);
-    s(i) = (std::isfinite(d) && d > 1e-300) ? 1.0 / std::sqrt(d) : 0.0;
+    const double f = (std::isfinite(max_size(i)) && max_size(i) > 0) ? 1.0 / (tol * max_size(i)) : 1e-300;
+    const double ref = std::isfinite(reference(i)) ? reference(i) : 0.0;
+    s(i) = 1.0 / std::sqrt(std::max(std::max(ref, f), 1e-300));
   }
-  C = s.asDiagonal() * M * s.asDiagonal();
+  // plain loops: these matrices are small (a few rows), where expression overhead dominates
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) C(i, j) = s(i) * M(i, j) * s(j);
 
-  // Cholesky in priority order; a failed pivot leaves its column at zero.
+  // Cholesky in priority order; a failed pivot leaves its column at zero. The reported
+  // min_pivot is relative to the row's reference size (sin^2 of its angle to the rows
+  // before it), whatever the floor did to the scaling.
   L.setZero();
   double min_pivot = 1.0;
   for (int k = 0; k < m; ++k) {
-    double p = s(k) > 0 ? C(k, k) - L.row(k).head(k).squaredNorm() : 0.0;
+    const double p = C(k, k) - L.row(k).head(k).squaredNorm();
+    const double ref = reference(k) * s(k) * s(k);  // r_k / max(r_k, f_k), in [0, 1]
+    const double rel = (ref > 0 && std::isfinite(p)) ? std::max(p, 0.0) / ref : 0.0;
+    min_pivot = std::min(min_pivot, rel);
     if (!(p >= tol)) {  // also catches NaN
       r.dropped |= (std::uint64_t(1) << (k & 63));
-      min_pivot = std::min(min_pivot, std::isfinite(p) ? std::max(p, 0.0) : 0.0);
       continue;
     }
-    min_pivot = std::min(min_pivot, p);
     const double lkk = std::sqrt(p);
     L(k, k) = lkk;
     for (int i = k + 1; i < m; ++i)
@@ -91,8 +98,8 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   r.rank = m - __builtin_popcountll(r.dropped);
 
   if (r.dropped == 0 || strategy == RankStrategy::DropRows) {
-    // Minv = S (L L^T)^+ S on the kept rows: invert the (column-skipping) lower factor
-    // in place of a dense solve, then C^-1 = L^-T L^-1.
+    // Minv = S (L L^T)^+ S on the kept rows: invert the (column-skipping) lower factor,
+    // then C^-1 = L^-T L^-1.
     auto Linv = ws.V.topLeftCorner(m, m);
     Linv.setZero();
     for (int j = 0; j < m; ++j) {
@@ -105,11 +112,24 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
         Linv(i, j) = -acc / L(i, i);
       }
     }
-    Minv.noalias() = Linv.transpose() * Linv;
-    Minv = s.asDiagonal() * Minv * s.asDiagonal();
-    r.condition = min_pivot > 0 ? 1.0 / min_pivot : std::numeric_limits<double>::infinity();
-    r.regularized = r.dropped != 0;
-    return r;
+    double trace_inv = 0.0, trace = 0.0;  // trace(C^-1) on the kept rows, trace(C)
+    for (int j = 0; j < m; ++j) {
+      trace += C(j, j);
+      for (int i = j; i < m; ++i) trace_inv += Linv(i, j) * Linv(i, j);
+    }
+    if (strategy == RankStrategy::DropRows || trace_inv * tol <= 1.0) {
+      // DropRows, or every eigenvalue of C is >= tol (1 / lambda_min <= trace(C^-1) <= 1 / tol):
+      // the exact inverse is the damped one. Minv = S L^-T L^-1 S.
+      for (int j = 0; j < m; ++j)
+        for (int i = j; i < m; ++i) {
+          double acc = 0.0;
+          for (int k = i; k < m; ++k) acc += Linv(k, i) * Linv(k, j);
+          Minv(i, j) = Minv(j, i) = s(i) * acc * s(j);
+        }
+      r.condition = trace * trace_inv;
+      r.regularized = r.dropped != 0;
+      return r;
+    }
   }
 
   // Damped inverse: C = V diag(e) V^T, e_i < tol inverted as e_i / tol^2.
@@ -137,7 +157,7 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   Minv = s.asDiagonal() * Minv * s.asDiagonal();
   r.rank = rank;
   r.condition = emin > 0 ? emax / emin : std::numeric_limits<double>::infinity();
-  r.regularized = true;
+  r.regularized = rank < m;
   return r;
 }
 

@@ -70,13 +70,14 @@ Vector3d logSO3(const Matrix3d& R) {
 void motionTaskRows(const RobotModel& model, const RobotData& data,
                     const std::vector<MotionTask>& tasks, RowMatrixXd& Jm,
                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> fstar,
-                    Eigen::Ref<VectorXd> error) {
+                    Eigen::Ref<VectorXd> error, Eigen::Ref<VectorXd> angular) {
   int r = 0;
   Vector3d p, v, a, w, wdot;
   Matrix3d R;
   for (const auto& t : tasks) {
     if (!t.active) continue;
     const int k = t.rows();
+    angular.segment(r, k).setConstant(t.type == TaskType::Point ? 0.0 : 1.0);
     switch (t.type) {
       case TaskType::Joint:
         for (int j = 0; j < k; ++j) {

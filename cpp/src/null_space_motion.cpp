@@ -7,6 +7,9 @@ MotionSpace::MotionSpace(int nv, int n, int nc)
       Jm_dot_qdot(VectorXd::Zero(n)),
       f_star(VectorXd::Zero(n)),
       error(VectorXd::Zero(n)),
+      angular(VectorXd::Zero(n)),
+      max_size(VectorXd::Zero(n)),
+      free_size(VectorXd::Zero(n)),
       V(RowMatrixXd::Zero(n, nv)),
       Z(MatrixXd::Zero(n, nc)),
       Lambda_inv(MatrixXd::Zero(n, n)),
@@ -19,7 +22,7 @@ MotionSpace::MotionSpace(int nv, int n, int nc)
       inv(n) {}
 
 void computeMotionSpace(const RobotModel& model, const RobotData& rd, const ContactSpace& cs,
-                        MotionSpace& ms, RankStrategy strategy, double tolerance) {
+                        MotionSpace& ms, const RankOptions& rank) {
   const int k = ms.k, m = cs.m;
   if (k == 0) {
     ms.report = RankReport{};
@@ -28,6 +31,7 @@ void computeMotionSpace(const RobotModel& model, const RobotData& rd, const Cont
   auto t = ms.tmp.head(k);
   auto Linv = ms.Lambda_inv.topLeftCorner(k, k);
   projectRows(model, rd, k, ms.Jm, ms.V, Linv, t);          // J_m A^-1 J_m^T, J_m A^-1 (b + g)
+  ms.free_size.head(k) = Linv.diagonal();
   if (m > 0) {
     auto Z = ms.Z.topLeftCorner(k, m);
     for (int i = 0; i < k; ++i)
@@ -37,7 +41,12 @@ void computeMotionSpace(const RobotModel& model, const RobotData& rd, const Cont
     Linv.noalias() -= ZL.lazyProduct(Z.transpose());            // eq. 19
   }
   auto Lambda = ms.Lambda.topLeftCorner(k, k);
-  ms.report = robustInverse(Linv, Lambda, ms.inv, strategy, tolerance);
+  auto max_size = ms.max_size.head(k);
+  for (int i = 0; i < k; ++i) max_size(i) = ms.angular(i) > 0 ? rank.max_inertia : rank.max_mass;
+  // rows scaled by their size before the projection: a row inside the contact space (or a
+  // singular one) has a small pivot, and its Lambda_mc stays bounded
+  ms.report = robustInverse(Linv, Lambda, ms.inv, rank.strategy, rank.tolerance,
+                            ms.free_size.head(k), max_size);
   t -= ms.Jm_dot_qdot.head(k);
   ms.mu_p.head(k).noalias() = Lambda.lazyProduct(t);            // eq. 21 + 22
 }

@@ -14,7 +14,9 @@ namespace multicontact {
 std::shared_ptr<const RobotModel> RobotModel::fromFile(const std::string& path) {
   if (!std::ifstream(path).good())
     throw std::invalid_argument("robot file '" + path + "' cannot be read");
-  auto ext = path.substr(path.find_last_of('.') + 1);
+  const auto slash = path.find_last_of('/'), dot = path.find_last_of('.');
+  std::string ext = (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+                        ? std::string() : path.substr(dot + 1);
   for (auto& c : ext) c = static_cast<char>(std::tolower(c));
   const bool urdf = ext == "urdf", mjcf = ext == "xml" || ext == "mjcf";
   if (!urdf && !mjcf)

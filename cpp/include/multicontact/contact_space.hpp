@@ -22,6 +22,9 @@ struct ContactSpace {
   RowMatrixXd Jc;        ///< max_rows x nv; rows 0..m-1 = J_c (eq. 2)
   VectorXd Jc_dot_qdot;  ///< J_c_dot q_dot
   VectorXd velocity;     ///< J_c q_dot (velocity along each row)
+  VectorXd angular;      ///< 1 for moment rows, 0 for force rows
+  VectorXd max_size;     ///< per row: largest effective mass [kg] or inertia [kg m^2]
+  VectorXd size;         ///< diag(Lambda_c^-1): each row's own size (scaling reference)
   RowMatrixXd W;         ///< max_rows x nv: J_c L^-1
   MatrixXd Lambda_inv;   ///< eq. 6
   MatrixXd Lambda;       ///< Lambda_c (rank-robust inverse, linalg.hpp)
@@ -43,7 +46,7 @@ void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowM
 /// Given the first m rows of cs.Jc and cs.Jc_dot_qdot: W, Lambda_c^-1, Lambda_c,
 /// mu_c + p_c. Allocation-free.
 void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSpace& cs,
-                         RankStrategy strategy, double tolerance);
+                         const RankOptions& rank);
 
 /// F_c of eq. 11 from cs.f_star and cs.f_hat. Rows dropped by RankStrategy::DropRows get
 /// F_c = 0 (they are no longer controlled).

@@ -54,8 +54,10 @@ int activeRows(const std::vector<Contact>& contacts);
 /// bias J_c_dot q_dot and the row velocities J_c q_dot. Each row touches only the
 /// contact link's support columns. (The normal's own rate is not modelled: n is taken as
 /// constant within a cycle.)
+/// `angular` gets 1 for moment rows and 0 for force rows.
 void contactJacobian(const RobotModel& model, const RobotData& data,
                      const std::vector<Contact>& contacts, RowMatrixXd& Jc,
-                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity);
+                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> velocity,
+                     Eigen::Ref<VectorXd> angular);
 
 }  // namespace multicontact

@@ -35,7 +35,7 @@ enum Status : std::uint32_t {
   kNonFiniteCommand = 1u << 5,    ///< a non-finite f_c^*, f_c_hat or desired force: row zeroed
   kMeasurementRejected = 1u << 6, ///< a force controller rejected a non-finite measurement
   kMissingForceController = 1u << 7, ///< update() on a row without a force controller
-  kNonFiniteTorque = 1u << 8,     ///< (defensive) the torque was not finite: zero torque
+  kNonFiniteTorque = 1u << 8,     ///< (defensive) the torque was not finite: b + g instead (or 0)
 };
 
 struct ControllerOptions {
@@ -45,6 +45,8 @@ struct ControllerOptions {
   RankStrategy task_rank_strategy = RankStrategy::Damped;
   double contact_tolerance = 1e-4;  ///< min normalised pivot (sin^2 of the angle between rows)
   double task_tolerance = 1e-4;
+  double max_effective_mass = 1e4;     ///< [kg] bound on Lambda along force / point rows
+  double max_effective_inertia = 1e3;  ///< [kg m^2] bound along moment, orientation, joint rows
 };
 
 /// Everything computed in one cycle, for inspection and logging.

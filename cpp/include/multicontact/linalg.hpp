@@ -1,16 +1,24 @@
 // Rank-robust inversion of the small symmetric matrices Lambda_c^-1 (eq. 6) and
 // Lambda_mc^-1 (eq. 19), section 2.4 of the seed paper.
 //
-// The rows of Lambda^-1 are first scaled to a unit diagonal (C = S Lambda^-1 S), so that
-// force rows [N] and moment rows [N m] are comparable. A Cholesky factorisation of C in
-// row order (= priority order) then gives, for each row k, the pivot
-//     d_k = sin^2(angle between row k and the rows before it), in the metric A^-1,
-// which is exactly the test "does row k conflict with higher-priority rows". If every
-// pivot is >= tolerance, Lambda = S C^-1 S exactly. Otherwise (rank deficient):
+// Each row i of M = Lambda^-1 is scaled by s_i = 1 / sqrt(max(r_i, f_i)), C = S M S, where
+//  * r_i is the row's reference size: M_ii itself for the contact rows (then the Cholesky
+//    pivot of row k below is sin^2 of the angle between row k and the rows before it, in
+//    the metric A^-1: "does row k conflict with higher-priority rows"), and for the motion
+//    rows the diagonal of the unprojected J_m A^-1 J_m^T (then the pivot also measures how
+//    much of the row is left outside the contact space);
+//  * f_i = 1 / (tolerance x max_i) is an absolute floor from the largest effective mass
+//    (or inertia) max_i the row may have: a row that fades out (a singular arm pose, where
+//    the link can no longer move along it) gets a small C_ii instead of looking perfect.
+// So a row is degenerate when its Cholesky pivot (unscaled: the inverse of its effective
+// mass given the rows before it) falls below tolerance x max(r_i, f_i). Then:
 //  * RankStrategy::Damped (default): singularity-robust inverse (Nakamura & Hanafusa,
-//    Wampler; refs 17, 27). With C = V diag(s) V^T, each eigenvalue below tolerance e is
-//    inverted as s / (s^2 + lambda^2) with lambda^2 = e^2 - s^2, i.e. s / e^2: continuous
-//    at s = e, zero for s = 0, so a singular direction gets no force.
+//    Wampler; refs 17, 27). With C = V diag(e) V^T, each eigenvalue below the tolerance t
+//    is inverted as e / (e^2 + lambda^2) with lambda^2 = t^2 - e^2, i.e. e / t^2:
+//    continuous at e = t, zero for e = 0, so a singular direction gets no force. The exact
+//    inverse is used only where it equals this function: when trace(C^-1) <= 1 / t, which
+//    guarantees every eigenvalue >= t; otherwise the eigenvalues decide. Lambda_ii never
+//    exceeds max_i.
 //  * RankStrategy::DropRows: rows whose pivot fails are removed in priority order
 //    (the lowest-priority conflicting rows go); the inverse of the remaining principal
 //    sub-matrix is returned with zeros in the dropped rows and columns.
@@ -24,17 +32,25 @@ namespace multicontact {
 
 enum class RankStrategy { Damped = 0, DropRows = 1 };
 
+/// How Lambda_c^-1 / Lambda_mc^-1 are inverted (see above).
+struct RankOptions {
+  RankStrategy strategy = RankStrategy::Damped;
+  double tolerance = 1e-4;     ///< pivot / eigenvalue threshold of the scaled matrix
+  double max_mass = 1e4;       ///< largest effective mass of a translational row [kg]
+  double max_inertia = 1e3;    ///< largest effective inertia of a rotational row [kg m^2]
+};
+
 /// What the inversion found, reported every cycle.
 struct RankReport {
   int rows = 0;             ///< rows of the matrix
   int rank = 0;             ///< numerical rank at the tolerance
-  double condition = 1.0;   ///< condition number of the row-normalised matrix (see below)
-  double min_pivot = 1.0;   ///< smallest normalised Cholesky pivot d_k (1 = orthogonal rows)
+  double condition = 1.0;   ///< condition number of the scaled matrix C (see below)
+  double min_pivot = 1.0;   ///< smallest relative pivot: sin^2 of a row's angle to the rows before it (1 = orthogonal)
   bool regularized = false; ///< the damped inverse or row dropping was used
   std::uint64_t dropped = 0;///< bit k set: row k was dropped (DropRows) or is degenerate
 };
-// condition: exact (eigenvalues) when rank deficient; otherwise the pivot ratio
-// max d_k / min d_k = 1 / min d_k, a cheap lower bound of the true condition number.
+// condition: exact (eigenvalues) whenever the eigen-decomposition ran (near or at a
+// singularity); otherwise trace(C) trace(C^-1), a cheap upper bound.
 
 struct RobustInverseWorkspace {
   explicit RobustInverseWorkspace(int max_rows = 0) { resize(max_rows); }
@@ -44,9 +60,12 @@ struct RobustInverseWorkspace {
 };
 
 /// Minv = robust inverse of the symmetric positive semi-definite M (m x m), m <= the
-/// workspace size. Returns the report; never produces NaN for finite M.
+/// workspace size. `reference` (r_i) and `max_size` (max_i, the largest effective mass or
+/// inertia of row i) as above. Returns the report; never produces NaN for finite M.
 RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<Eigen::MatrixXd> Minv,
-                         RobustInverseWorkspace& ws, RankStrategy strategy, double tolerance);
+                         RobustInverseWorkspace& ws, RankStrategy strategy, double tolerance,
+                         const Eigen::Ref<const Eigen::VectorXd>& reference,
+                         const Eigen::Ref<const Eigen::VectorXd>& max_size);
 
 /// Eigen-decomposition of a symmetric matrix by cyclic Jacobi rotations (small m,
 /// allocation-free): on return A is overwritten, eig holds the eigenvalues and V the

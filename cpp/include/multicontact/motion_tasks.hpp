@@ -37,12 +37,13 @@ void validateMotionTask(const RobotModel& model, MotionTask& task);
 
 int activeTaskRows(const std::vector<MotionTask>& tasks);
 
-/// Stack the active tasks: J_m (first k rows, row-major), J_m_dot q_dot, f_m^*, and the
-/// tracking error e (x_d - x; orientation: log(R_d R^T)).
+/// Stack the active tasks: J_m (first k rows, row-major), J_m_dot q_dot, f_m^*, the
+/// tracking error e (x_d - x; orientation: log(R_d R^T)), and `angular` = 1 for rows
+/// whose effective mass is an inertia (orientation and joint rows), 0 for point rows.
 void motionTaskRows(const RobotModel& model, const RobotData& data,
                     const std::vector<MotionTask>& tasks, RowMatrixXd& Jm,
                     Eigen::Ref<VectorXd> bias, Eigen::Ref<VectorXd> fstar,
-                    Eigen::Ref<VectorXd> error);
+                    Eigen::Ref<VectorXd> error, Eigen::Ref<VectorXd> angular);
 
 /// Rotation vector of R (the SO(3) logarithm), well defined up to and including pi.
 Vector3d logSO3(const Matrix3d& R);

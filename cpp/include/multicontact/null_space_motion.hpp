@@ -21,6 +21,9 @@ struct MotionSpace {
   VectorXd Jm_dot_qdot;
   VectorXd f_star;       ///< f_m^* (PD + feed-forward)
   VectorXd error;        ///< tracking error per row
+  VectorXd angular;      ///< 1 for orientation / joint rows, 0 for point rows
+  VectorXd max_size;     ///< per row: largest effective mass [kg] or inertia [kg m^2]
+  VectorXd free_size;    ///< diag(J_m A^-1 J_m^T): the rows' size before the projection
   RowMatrixXd V;         ///< max_rows x nv: J_m L^-1
   MatrixXd Z;            ///< max_rows x max_contact_rows: J_m A^-1 J_c^T
   MatrixXd Lambda_inv;   ///< eq. 19
@@ -36,7 +39,7 @@ struct MotionSpace {
 /// Given the first k rows of ms.Jm and ms.Jm_dot_qdot and a computed contact space:
 /// V, Z, Lambda_mc^-1, Lambda_mc, mu_mc + p_mc. Allocation-free.
 void computeMotionSpace(const RobotModel& model, const RobotData& rd, const ContactSpace& cs,
-                        MotionSpace& ms, RankStrategy strategy, double tolerance);
+                        MotionSpace& ms, const RankOptions& rank);
 
 /// F_m of eq. 23 from ms.f_star, cs.F and cs.f_hat.
 void motionControlForce(const ContactSpace& cs, MotionSpace& ms);
