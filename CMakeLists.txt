@@ -13,7 +13,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# Never -march=native: the prebuilt libpinocchio's Eigen alignment must match ours.
+# Never a host-specific -march flag (native): the prebuilt libpinocchio's Eigen alignment must match ours.
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
