@@ -12,6 +12,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
+def _finish(fig, axs, title, path):
+    """Legend, title, time axis; save and close. Returns the path."""
+    axs[0, 0].legend(loc="upper right", fontsize=7)
+    axs[0, 0].set_title(title)
+    axs[-1, 0].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def make_figures(L: dict, outdir, title: str = "", fmt: str = "png") -> list[Path]:
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -27,13 +38,7 @@ def make_figures(L: dict, outdir, title: str = "", fmt: str = "png") -> list[Pat
         ax.plot(t, L["f_desired"][:, j], "r--", lw=1.0, label="desired")
         ax.set_ylabel(f"{n} [N]")
         ax.grid(alpha=0.3)
-    axs[0, 0].legend(loc="upper right", fontsize=7)
-    axs[0, 0].set_title(f"{title}: contact forces (positive = robot pushes)")
-    axs[-1, 0].set_xlabel("time [s]")
-    fig.tight_layout()
-    files.append(out / f"forces.{fmt}")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(_finish(fig, axs, f"{title}: contact forces (positive = robot pushes)", out / f"forces.{fmt}"))
 
     tn = [str(x) for x in L["task_names"]]
     if tn:
@@ -44,13 +49,8 @@ def make_figures(L: dict, outdir, title: str = "", fmt: str = "png") -> list[Pat
             ax.plot(t, L["task_actual"][:, r], "b", lw=0.9, label="actual")
             ax.set_ylabel(n, fontsize=8)
             ax.grid(alpha=0.3)
-        axs[0, 0].legend(loc="upper right", fontsize=7)
-        axs[0, 0].set_title(f"{title}: motion tasks (orientation: rotation error [rad], ref 0)")
-        axs[-1, 0].set_xlabel("time [s]")
-        fig.tight_layout()
-        files.append(out / f"motion.{fmt}")
-        fig.savefig(files[-1], dpi=110)
-        plt.close(fig)
+        files.append(_finish(fig, axs, f"{title}: motion tasks (orientation: rotation error [rad], ref 0)",
+                             out / f"motion.{fmt}"))
 
     fig, axs = plt.subplots(m, 1, figsize=(9, 2.0 * m), sharex=True, squeeze=False)
     for j, n in enumerate(names):
@@ -62,11 +62,5 @@ def make_figures(L: dict, outdir, title: str = "", fmt: str = "png") -> list[Pat
             ax.axhline(float(L["noise_variance"]), color="r", ls=":", lw=1, label="sensor noise variance")
         ax.set_ylabel(f"{n} R [N^2]")
         ax.grid(alpha=0.3)
-    axs[0, 0].legend(loc="upper right", fontsize=7)
-    axs[0, 0].set_title(f"{title}: on-line noise variance estimate (window 50)")
-    axs[-1, 0].set_xlabel("time [s]")
-    fig.tight_layout()
-    files.append(out / f"variance.{fmt}")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    files.append(_finish(fig, axs, f"{title}: on-line noise variance estimate (window 50)", out / f"variance.{fmt}"))
     return files
