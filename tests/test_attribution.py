@@ -39,7 +39,10 @@ def test_attribute_table_and_exact_model_settles_in_design_time(tmp_path):
         assert abs(float(exact[col]) - 0.23) <= 0.2 * 0.23, (col, exact[col])
     assert float(exact["forearm OS med [%]"]) < 5.0
     # the friction + noise baseline is slower than designed (the effect the table attributes)
-    assert float(tab["baseline"]["forearm ts med [s]"]) > 1.2 * 0.23
+    # (or its steps do not settle at all within the 5 % band limit)
+    base = tab["baseline"]["forearm ts med [s]"]
+    assert base == "-" or float(base) > 1.2 * 0.23, base
+    assert exact["forearm not settled"] == "0 of 2"
 
 
 def test_variants_are_pure_and_user_errors_exit_2(tmp_path):

@@ -57,3 +57,15 @@ def test_diverging_run_exit_3(tmp_path):
     assert r.returncode == 3, (r.returncode, r.stderr[-2000:])
     assert "diverged" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "o" / "metrics.json").exists()
+
+
+def test_bad_duration_and_output_exit_2(tmp_path):
+    for dur in ("-1", "nan"):
+        for cmd in ("run", "reproduce"):
+            args = [cmd, "paper_4_1"] if cmd == "run" else [cmd]
+            r = _cli(*args, "--duration", dur, "--quiet", "-o", str(tmp_path / "o"))
+            assert r.returncode == 2 and "Traceback" not in r.stderr and "duration" in r.stderr, (cmd, dur, r.stderr)
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    r = _cli("run", "paper_4_1", "--duration", "0.02", "--quiet", "--no-figures", "-o", str(f))
+    assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr

@@ -25,18 +25,50 @@ def _scenario(name, exact=False, **over):
     return parse_scenario(d, SC / f"{name}.toml")
 
 
-@pytest.mark.parametrize("name", ["paper_4_1", "paper_4_2_static"])
-def test_exact_model_steps_settle_in_designed_time(name):
-    # two steps of the first contact's square (4.1: period 4 s, 4.2: period 2 s)
-    L = run_scenario(_scenario(name, exact=True), duration=5.5 if name == "paper_4_1" else 3.0).log
-    m = compute_metrics(L)
-    first = list(m["contacts"].values())[0]
-    steps = [s for s in first["steps"] if s["t"] >= 1.0]
-    assert len(steps) >= 2
+def _assert_exact_steps(steps):
     for s in steps:
-        assert abs(s["settling_time"] - 0.23) <= 0.2 * 0.23, s
+        assert s["band_pct"] == pytest.approx(2.0), s  # no noise: no ripple, the strict 2 % band
+        assert s["settling_time"] is not None and abs(s["settling_time"] - 0.23) <= 0.2 * 0.23, s
         assert s["overshoot_pct"] < 5.0
         assert abs(s["ss_error_true"]) < 0.1
+
+
+def test_exact_model_steps_settle_in_designed_time_4_1():
+    # two steps of the table's square (period 4 s)
+    m = compute_metrics(run_scenario(_scenario("paper_4_1", exact=True), duration=5.5).log)
+    steps = [s for s in m["contacts"]["table"]["steps"] if s["t"] >= 1.0]
+    assert len(steps) >= 2
+    _assert_exact_steps(steps)
+
+
+def test_exact_model_every_contact_settles_4_2_static():
+    """Every contact's steps of 4.2 static, shortened: each contact's square has two edges
+    (1 s apart) in turn: forearm 1, 2 s; table 3, 4 s; board 5, 6 s."""
+    sc = _scenario("paper_4_2_static", exact=True)
+    for i, c in enumerate(sc.contacts):
+        c.command.start, c.command.stop = 1.0 + 2 * i, 3.0 + 2 * i
+    m = compute_metrics(run_scenario(sc, duration=7.0).log)
+    for n, c in m["contacts"].items():
+        assert len(c["steps"]) == 2 and c["unsettled"] == 0, (n, c["steps"])
+        _assert_exact_steps(c["steps"])
+
+
+def test_fast_forearm_geometry_matches_reference():
+    """The loop's CapsuleEdgeFast agrees with contact_geometry.capsule_edge_contact."""
+    from scipy.spatial.transform import Rotation
+    from multicontact.simulation import FOREARM_AXIS_LINK3, FOREARM_RADIUS
+    from multicontact.simulation import contact_geometry as cg
+    rng = np.random.default_rng(0)
+    edge = (np.array([0.3, -0.05, 0.4]), np.array([0.3, 0.11, 0.4]))
+    fast = cg.CapsuleEdgeFast(FOREARM_AXIS_LINK3, FOREARM_RADIUS, edge)
+    for _ in range(8):
+        R = Rotation.from_rotvec(rng.normal(0, 1.0, 3)).as_matrix()
+        p = rng.normal(0, 0.2, 3)
+        ref = cg.capsule_edge_contact(FOREARM_AXIS_LINK3, FOREARM_RADIUS, (p, R), edge)
+        pl, n, pw = fast(p.tolist(), R.reshape(-1).tolist())
+        np.testing.assert_allclose(pl, ref["point_link"], atol=1e-12)
+        np.testing.assert_allclose(n, ref["normal"], atol=1e-12)
+        np.testing.assert_allclose(pw, ref["point_world"], atol=1e-12)
 
 
 def test_4_1_with_friction_and_noise_tracks():
@@ -52,9 +84,9 @@ def test_4_1_with_friction_and_noise_tracks():
     # motion tasks hold: orientation within 0.01 rad, wrist x within 1 mm
     err = np.abs(L["task_error"][t > 0.5])
     assert err[:, :3].max() < 0.01 and err[:, 3].max() < 1e-3
-    # on-line variance estimate near the sensor's 0.6 N^2 while static
+    # on-line variance estimate near the sensor's 0.6 N^2 while the contacts do not slide
     for c in m["contacts"].values():
-        assert 0.3 < c["R_static"] < 2.0
+        assert 0.3 < c["R_not_sliding"] < 2.0
 
 
 def _assert_tracks(m, L):
@@ -89,11 +121,16 @@ def test_4_2_moving_slides_keeps_contact_and_tracks():
     err = np.abs(L["task_error"][mov])
     assert err[:, 0].max() < 2e-3  # forearm contact point held along Z3 within 2 mm
     assert err[:, 1].max() < 5e-3  # joint 4 within 5 mrad of its 0.05 rad sinusoid
-    # sliding: while joint 4 moves, the tips move on the surfaces and the forearm contact
-    # point moves across the link (Y3)
-    for j, name, amount in ((1, "table", 2e-3), (2, "board", 2e-3), (0, "forearm", 0.5e-3)):
-        p = L["contact_point"][mov, j]
-        assert np.ptp(p, axis=0).max() > amount, name
+    # sliding (relative to the surface, tangential): the tips slide clearly farther than in the
+    # static experiment over the same 3 s (there they slide only during the forearm's force steps); the forearm contact point barely moves along the link in either
+    # (joint 4 does not move link3)
+    d = tomllib.loads((SC / "paper_4_2_static.toml").read_text())
+    ms = compute_metrics(run_scenario(parse_scenario(d, SC / "paper_4_2_static.toml"), duration=3.0).log)
+    for name in ("table", "board"):
+        mv, st = m["contacts"][name], ms["contacts"][name]
+        assert mv["sliding_path"] > 1.5 * st["sliding_path"], (name, mv["sliding_path"], st["sliding_path"])
+    for mm in (m, ms):
+        assert mm["contacts"]["forearm"]["link_travel"] < 2e-3
 
 
 def test_4_2_moving_roughness_R_follows_and_contacts_kept():
@@ -181,6 +218,6 @@ def test_4_1_motion_tracks_with_friction_and_roughness():
     assert err[:, 3].max() < 3e-3 and err[:, :3].max() < 6e-3, (err[:, 3].max(), err[:, :3].max())
     for n, c in m["contacts"].items():
         # surface roughness (100 N^2 while sliding): the on-line estimate follows it
-        assert c["R_moving"] > 10 * c["R_static"], (n, c["R_static"], c["R_moving"])
+        assert c["R_sliding"] > 10 * c["R_not_sliding"], (n, c["R_not_sliding"], c["R_sliding"])
         assert c["contact_loss_fraction"] < 0.03, (n, c["contact_loss_fraction"])
     assert np.isfinite(L["tau"]).all()

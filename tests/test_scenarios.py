@@ -58,3 +58,33 @@ def test_bad_command(tmp_path):
     p = _bad(tmp_path, 'type = "sinusoid"', 'type = "sawtooth"')
     with pytest.raises(ScenarioError, match=r"tasks\[1\]\.command\.type"):
         load_scenario(p)
+
+
+def test_tasks_not_a_list_and_bad_task_command(tmp_path):
+    p = _bad(tmp_path, "seed = 1", "seed = 1\ntasks = 5")
+    text = p.read_text()
+    if "[[tasks]]" in text:  # the file's own [[tasks]] would clash with the key: drop them
+        text = text[:text.index("[[tasks]]")]
+        p.write_text(text)
+    with pytest.raises(ScenarioError, match=r"\[tasks\] must be a list"):
+        load_scenario(p)
+    text = (SHIPPED / "paper_4_1.toml").read_text()
+    assert 'type = "orientation"' in text
+    p.write_text(text.replace('type = "orientation"', 'type = "orientation"\ncommand = 7', 1))
+    with pytest.raises(ScenarioError, match=r"tasks\[0\]\.command\] must be a table"):
+        load_scenario(p)
+
+
+def test_bad_robot_files(tmp_path):
+    from multicontact.experiment import Experiment
+    p = _bad(tmp_path, 'robot = "puma560"', 'robot = "x.toml"')
+    with pytest.raises(ScenarioError, match=r"\[robot\]"):
+        Experiment(load_scenario(p), duration=0.01)
+    mj = tmp_path / "arm.xml"  # a valid MJCF without the PUMA's tool, tips and wrist sensor
+    bodies = "".join(f'<body name="link{i}" pos="0 0 0.1"><joint name="joint{i}" axis="0 0 1"/>'
+                     f'<geom type="capsule" size="0.02" fromto="0 0 0 0 0 0.1" mass="1"/>' for i in range(1, 7))
+    mj.write_text(f'<mujoco><worldbody>{bodies}{"</body>" * 6}</worldbody></mujoco>')
+    p = _bad(tmp_path, 'robot = "puma560"', f'robot = "{mj}"')
+    with pytest.raises(ScenarioError, match=r"\[robot\].*lacks.*tip_table") as e:
+        Experiment(load_scenario(p), duration=0.01)
+    assert str(p) in str(e.value)

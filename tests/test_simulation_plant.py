@@ -89,7 +89,13 @@ def test_forearm_contact_estimate_matches_mujoco(dq1):
     # the pushed force is reached and matches the mount spring
     assert tr["normal_force"] == pytest.approx(8.0, rel=0.05)
     assert tr["spring_force"] == pytest.approx(tr["normal_force"], rel=0.02)
-    assert plant.measure()["normal_forces"]["forearm_object"] == pytest.approx(tr["normal_force"], rel=1e-6)
+    # the sensor under the plate reads the force its mount transmits (k x + c xdot): at rest the
+    # contact force up to the plate's inertia, and exactly sensors.mount_force
+    from multicontact.simulation import sensors
+    env = plant.envs["forearm_object"]
+    meas = plant.measure()["normal_forces"]["forearm_object"]
+    assert meas == pytest.approx(sensors.mount_force(plant.model, plant.data, env) @ env.normal, rel=1e-9)
+    assert meas == pytest.approx(tr["normal_force"], rel=0.02)
     # contact point on the link (link3 frame): on the +x side of the forearm capsule
     np.testing.assert_allclose(c["point_link"][[0, 2]], [0.0203 + FOREARM_RADIUS, 0.15005], atol=2e-3)
 

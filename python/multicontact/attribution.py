@@ -5,11 +5,13 @@
 
 Runs the scenario (a shipped name or a TOML path, default ``paper_4_2_static``) once per
 variant below and prints one markdown table: a row per variant, and for every contact the
-median and max 2 % settling time [s], the median overshoot [%] and the max
-|steady-state error| of the TRUE normal force [N] over the contact's force steps (as
-``multicontact.metrics.compute_metrics`` measures them: true force smoothed by a centred
-50 ms moving average, band max(2 % of the step, 3 std of the tail)), plus the contact's
-loss of contact [% of the samples after 0.5 s].  The designed settling time is 0.23 s.
+median and max settling time [s] of the steps that settle, how many steps do not, the
+median overshoot [%] and the max |steady-state error| of the TRUE normal force [N] over the
+contact's force steps (as ``multicontact.metrics.compute_metrics`` measures them: true force
+smoothed by a centred 50 ms moving average, band max(2 % of the step, 3 std of the force over
+the 0.3 s before the edge); a step whose band would exceed 5 % of the step, or that is not
+inside it by the next edge, is "not settled"), plus the contact's loss of contact [% of the
+samples after 0.5 s].  The designed settling time is 0.23 s.
 A run that diverges is listed as such (exit status 3); the other rows are still printed.
 
 Every variant is a pure function of the scenario's TOML dict (a modified deep copy),
@@ -169,7 +171,7 @@ def attribute(scenario=DEFAULT_SCENARIO, duration=None, progress=None) -> dict:
             row["contacts"] = {n: _contact_row(cm) for n, cm in met["contacts"].items()}
             unsettled = sum(r["n_unsettled"] for r in row["contacts"].values())
             if unsettled:
-                row["note"] = f"{unsettled} step(s) not settled by the next edge (left out of settling)"
+                row["note"] = f"{unsettled} step(s) not settled (left out of ts)"
         except Skip as e:
             row.update(status="skipped", note=str(e))
         except ScenarioError as e:  # the variant's keys are not valid for this scenario
@@ -190,11 +192,13 @@ def _f(v, spec):
 
 def markdown(res: dict) -> str:
     names = res["contacts"]
-    cols = ["ts med [s]", "ts max [s]", "OS med [%]", "max abs ss err [N]", "loss [%]"]
+    cols = ["ts med [s]", "ts max [s]", "not settled", "OS med [%]", "max abs ss err [N]", "loss [%]"]
     head = ["variant"] + [f"{n} {c}" for n in names for c in cols] + ["note"]
     lines = [f"## Attribution: {res['scenario']} ({res['duration']:g} s simulated per variant)", "",
-             "One effect off per row (python/multicontact/attribution.py). ts = 2 % settling time of the "
-             "true normal force (designed 0.23 s), OS = overshoot, ss err = steady-state error of the true "
+             "One effect off per row (python/multicontact/attribution.py). ts = settling time of the "
+             "true normal force (2 % or 3 sigma of the pre-step ripple, <= 5 %; designed 0.23 s) over the steps "
+             "that settle; not settled = steps whose band would exceed 5 % or that are not inside it by the next "
+             "edge; OS = overshoot, ss err = steady-state error of the true "
              "force, over each contact's force steps; loss = samples without contact after 0.5 s.", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in res["rows"]:
@@ -205,6 +209,7 @@ def markdown(res: dict) -> str:
                 cells += ["-"] * len(cols)
             else:
                 cells += [_f(c["settling_median"], ".2f"), _f(c["settling_max"], ".2f"),
+                          f"{c['n_unsettled']} of {c['n_steps']}",
                           _f(c["overshoot_median"], ".0f"), _f(c["ss_error_max"], ".2f"),
                           _f(c["contact_loss_pct"], ".1f")]
         note = r["note"] if r["status"] == "ok" else f"{r['status'].upper()}: {r['note']}"

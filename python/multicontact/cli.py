@@ -3,7 +3,7 @@
 (one effect switched off at a time: multicontact.attribution).
 
 User errors (bad scenario, missing file, invalid controller set-up from the scenario:
-ScenarioError) print one line on stderr and exit with status 2, without a traceback.
+ScenarioError; an output path that cannot be written: OSError) print one line on stderr and exit with status 2, without a traceback.
 A run that diverges (non-finite state/torque/log) is a failed experiment: a message on
 stderr and exit status 3 (``reproduce`` runs the others, lists the failure in
 summary.md and exits 3).  Anything else is a bug and shows its traceback.
@@ -53,33 +53,51 @@ def _fmt(v, spec=".2f") -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
 
 
+SETTLING_LABEL = "settling (2 % or 3 sigma of the pre-step ripple, <= 5 %)"
+
+
 def summary_markdown(results: dict) -> str:
     lines = ["# multicontact: paper experiments (Park & Khatib 2008, section 4)", "",
-             "Forces positive = robot pushes. Settling: 2 % band (or 3 std of the steady ripple) "
-             "on the true normal force, smoothed by a centred 50 ms moving average (the loop turns sensor noise "
-             "into a ~0.3 N ripple on the true force); designed 0.23 s.",
-             "'-' = not applicable: no motion in a static experiment (RMS error moving, R moving), no static "
-             "period after 0.5 s in a moving one (R static). R = the AOB's on-line variance estimate (window 50); "
-             "noise variance = the sensing model's (sensor noise + surface roughness while sliding; mean over "
-             "the static samples / over the samples sliding faster than sliding_speed_ref).", ""]
+             "Forces positive = robot pushes. All force metrics read the TRUE normal force (MuJoCo's contact "
+             "force, noise free) smoothed by a centred 50 ms moving average (the loop turns sensor noise into a "
+             "ripple on the true force). "
+             f"Settling: {SETTLING_LABEL}: the band is max(2 % of the step, 3 std of the smoothed force over the "
+             "0.3 s before the edge, i.e. the steady ripple of the previous level); band = that band in % of the "
+             "step; '-' = not settled (band above 5 % of the step, or not inside it by the next edge: left out "
+             "of medians, counted). Designed 0.23 s. Coupling peak: the largest change of another contact's "
+             "force error within 0.5 s of the edge (cut at the next edge), relative to its mean over the 0.2 s "
+             "before the edge.",
+             "Force RMS error while moving: the samples with a motion command moving, leaving out 0.7 s after "
+             "every force-command edge of any contact ('-': no motion). R = the AOB's on-line variance estimate "
+             "(window 50), mean over the samples after 0.5 s while the contact does not slide (slip speed < 10 % "
+             "of sliding_speed_ref) / while it slides faster than sliding_speed_ref ('-': never); sensing variance "
+             "= the sensing model's (sensor noise + surface roughness) over the same samples. Sliding: largest "
+             "tangential travel of the contact point relative to the surface body (normal component and the "
+             "surface's own motion removed) after 0.5 s: max = largest distance from the point at 0.5 s, path = "
+             "path length of its 50 ms smoothed track; % of samples = slip speed >= sliding_speed_ref; on link: largest travel of the contact point in the link's frame "
+             "(the forearm: along the link).", ""]
     for name, met in results.items():
         lines += [f"## {name}", "", met["scenario"]["description"], "",
-                  "| contact | step | settling [s] (design) | overshoot [%] | ss error true [N] | ss error meas. [N] | coupling peak on others [N] |",
-                  "|---|---|---|---|---|---|---|"]
+                  f"| contact | step | {SETTLING_LABEL} [s] (design) | band [% of step] | overshoot [%] | "
+                  "ss error true [N] | ss error meas. [N] | coupling peak on others [N] |",
+                  "|---|---|---|---|---|---|---|---|"]
         for c, cm in met["contacts"].items():
             for s in cm["steps"]:
                 cp = ", ".join(f"{k} {v:.2f}" for k, v in s["coupling_peak"].items())
                 lines.append(f"| {c} | {s['from']:.0f}->{s['to']:.0f} N @ {s['t']:.1f} s | {_fmt(s['settling_time'], '.3f')} "
-                             f"({s['designed_settling_time']:.2f}) | {s['overshoot_pct']:.1f} | {s['ss_error_true']:+.2f} | "
-                             f"{s['ss_error_measured']:+.2f} | {cp} |")
-        lines += ["", "| contact | contact loss [%] | min true force [N] | RMS error moving [N] | R static [N^2] | R moving [N^2] | "
-                  "noise variance static / sliding [N^2] | contact travel [mm] |",
-                  "|---|---|---|---|---|---|---|---|"]
+                             f"({s['designed_settling_time']:.2f}) | {s['band_pct']:.1f} | {s['overshoot_pct']:.1f} | "
+                             f"{s['ss_error_true']:+.2f} | {s['ss_error_measured']:+.2f} | {cp} |")
+        lines += ["", "| contact | not settled | contact loss [%] | min true force [N] | force RMS error while moving, "
+                  "> 0.7 s after force steps [N] | R not sliding [N^2] | R sliding [N^2] | sensing variance not sliding "
+                  "/ sliding [N^2] | sliding [% of samples] | sliding on the surface: max / path [mm] | travel on the link [mm] |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for c, cm in met["contacts"].items():
-            lines.append(f"| {c} | {100 * cm['contact_loss_fraction']:.2f} | {cm['min_true_force']:.2f} | "
-                         f"{_fmt(cm.get('rms_error_moving'))} | {_fmt(cm.get('R_static'))} | {_fmt(cm.get('R_moving'))} | "
-                         f"{_fmt(cm.get('sensing_variance_static'))} / {_fmt(cm.get('sensing_variance_sliding'), '.1f')} | "
-                         f"{1000 * cm['contact_travel']:.1f} |")
+            lines.append(f"| {c} | {cm['unsettled']} of {len(cm['steps'])} | {100 * cm['contact_loss_fraction']:.2f} | "
+                         f"{cm['min_true_force']:.2f} | {_fmt(cm.get('rms_error_moving'))} | "
+                         f"{_fmt(cm.get('R_not_sliding'))} | {_fmt(cm.get('R_sliding'), '.1f')} | "
+                         f"{_fmt(cm.get('sensing_variance_not_sliding'))} / {_fmt(cm.get('sensing_variance_sliding'), '.1f')} | "
+                         f"{100 * cm['sliding_fraction']:.0f} | "
+                         f"{1000 * cm['sliding_travel']:.1f} / {1000 * cm['sliding_path']:.0f} | {_fmt(1000 * cm.get('link_travel', float('nan')), '.1f')} |")
         lines += ["", "| task row | RMS error | max error | while |", "|---|---|---|---|"]
         for n, tm in met["tasks"].items():
             lines.append(f"| {n} | {tm['rms_error']:.2e} | {tm['max_error']:.2e} | {tm['while']} |")
@@ -87,6 +105,11 @@ def summary_markdown(results: dict) -> str:
         lines += ["", f"Speed: {sp['sim_time_s']:.1f} s simulated in {sp['wall_time_s']:.1f} s wall "
                   f"({sp['sim_over_wall']:.1f}x real time).", ""]
     return "\n".join(lines)
+
+
+def _positive_seconds(s: str) -> float:
+    from multicontact.attribution import _positive
+    return _positive(s)
 
 
 def main(argv=None) -> int:
@@ -102,12 +125,12 @@ def main(argv=None) -> int:
     r = sub.add_parser("run", help="run one scenario (TOML file or shipped name)")
     r.add_argument("scenario")
     r.add_argument("-o", "--out", type=Path, default=None, help="output folder (default results/<name>)")
-    r.add_argument("--duration", type=float, default=None, help="override the scenario duration [s]")
+    r.add_argument("--duration", type=_positive_seconds, default=None, help="override the scenario duration [s]")
     r.add_argument("--no-figures", action="store_true")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     p = sub.add_parser("reproduce", help="all paper experiments into one results folder")
     p.add_argument("-o", "--out", type=Path, default=Path("results"))
-    p.add_argument("--duration", type=float, default=None)
+    p.add_argument("--duration", type=_positive_seconds, default=None)
     p.add_argument("--quiet", action="store_true")
     sub.add_parser("design", help="force-controller design report (multicontact.force_control.report)")
     sub.add_parser("attribute", help="switch one effect off at a time: settling / overshoot / ss error table "
@@ -144,6 +167,9 @@ def main(argv=None) -> int:
     except (SimulationDiverged, InvalidLog) as e:
         print(f"multicontact: experiment failed: {e}", file=sys.stderr)
         return 3
+    except OSError as e:  # e.g. -o naming an existing file, an unwritable folder
+        print(f"multicontact: error: cannot write the results: {e}", file=sys.stderr)
+        return 2
     return 0
 
 

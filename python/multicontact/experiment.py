@@ -3,7 +3,8 @@ controller, built from a :class:`~multicontact.scenario.Scenario`.
 
 Per servo cycle (500 Hz): read q, qd and the noisy F/T sensors; re-estimate the
 sliding contacts' points and normals from geometry (forearm capsule vs the
-object's edge; spherical tool tips: centre + radius n); add the surface-roughness
+object's edge; spherical tool tips: centre + radius n) and the tangential slip speed of each
+contact over its surface; add the surface-roughness
 sensing noise of sliding contacts (``[noise] sliding_variance``, see
 sensors.roughness_variance); project the measured wrenches on the normals; ``ctrl.update``; ``plant.step(tau)`` (applied one period
 late, zero-order hold).  Every signal is logged into numpy arrays.
@@ -31,16 +32,48 @@ H = 0.002
 
 
 def _scaled_robot_file(path: str, scale: float) -> str:
-    """Copy of an MJCF with all masses and inertias scaled (controller-side model error)."""
+    """Copy of an MJCF with all masses, link inertias AND the joints' rotor armature scaled
+    (controller-side model error: the controller's A(q) = the links' inertia + armature, both
+    scaled by ``[controller_model] inertia_scale``)."""
     spec = mujoco.MjSpec.from_file(path)
     for b in spec.bodies:
         if b.mass > 0:
             b.mass = b.mass * scale
             b.inertia = np.asarray(b.inertia) * scale
             b.fullinertia = np.asarray(b.fullinertia) * scale
+    for j in spec.joints:
+        j.armature = j.armature * scale
     out = Path(tempfile.mkdtemp(prefix="mc_model_")) / Path(path).name
     out.write_text(spec.to_xml())
     return str(out)
+
+
+#: what the scene and the experiment need from the robot file (the PUMA560's tool and forearm)
+REQUIRED_BODIES = ("link3", "link6", "tool")
+REQUIRED_SITES = ("wrist_ft", "tip_table", "tip_board")
+REQUIRED_SENSORS = ("wrist_force", "wrist_torque")
+REQUIRED_GEOMS = ("forearm", "tip_table", "tip_board")
+
+
+def _check_robot_file(sc: Scenario, path: str) -> None:
+    """A robot file the scene can be built on: it must load in MuJoCo and carry the PUMA560's
+    tool (body 'tool' at link6, tip sites / geoms, wrist F/T sensor) and forearm capsule."""
+    try:
+        m = mujoco.MjModel.from_xml_path(str(path))
+    except (ValueError, OSError) as e:
+        raise ScenarioError(sc.path, "robot", f"MuJoCo cannot load {path}: {e}") from None
+    missing = []
+    for kind, obj, names in (("body", mujoco.mjtObj.mjOBJ_BODY, REQUIRED_BODIES),
+                             ("site", mujoco.mjtObj.mjOBJ_SITE, REQUIRED_SITES),
+                             ("sensor", mujoco.mjtObj.mjOBJ_SENSOR, REQUIRED_SENSORS),
+                             ("geom", mujoco.mjtObj.mjOBJ_GEOM, REQUIRED_GEOMS)):
+        missing += [f"{kind} {n!r}" for n in names if mujoco.mj_name2id(m, obj, n) < 0]
+    if m.nq < 6 or m.nv < 6:
+        missing.append("6 robot joints")
+    if missing:
+        raise ScenarioError(sc.path, "robot", f"{path} lacks what the PUMA560 scene needs: {', '.join(missing)} "
+                            "(see models/puma560.xml: tool body with tip sites / geoms, wrist F/T sensor, "
+                            "forearm capsule)")
 
 
 @dataclass
@@ -59,11 +92,14 @@ class Experiment:
     def __init__(self, sc: Scenario, duration: float | None = None):
         self.sc = sc
         self.duration = float(duration if duration is not None else sc.duration)
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ScenarioError(sc.path, "duration", f"must be a positive number of seconds, got {self.duration}")
         try:
             path = mc.model_path(sc.robot)
-        except FileNotFoundError as e:
-            raise ScenarioError(sc.path, "robot", str(e)) from None
-        robot = mc.RobotModel.from_file(path)
+            robot = mc.RobotModel.from_file(path)
+        except (FileNotFoundError, ValueError, OSError, RuntimeError) as e:
+            raise ScenarioError(sc.path, "robot", f"cannot load robot {sc.robot!r}: {e}") from None
+        _check_robot_file(sc, path)
         validate_against_robot(sc, robot)
         if sc.inertia_scale != 1.0:
             robot = mc.RobotModel.from_file(_scaled_robot_file(path, sc.inertia_scale))
@@ -172,7 +208,8 @@ class Experiment:
 
         The servo loop works on plain floats and preallocated arrays: the commands are
         sampled for the whole run up front (Command.sample, the same numbers), the contact
-        forces are read from efc_force (elliptic cones: what mj_contactForce copies), the
+        forces (ground truth, f_true) are read from efc_force (elliptic cones: what mj_contactForce
+        copies); the forearm object's sensor reads its mount's force (k x + c xdot, sensors.mount_force), the
         geometry is cg.SphereTipFast / cg.CapsuleEdgeFast, the controller's nanobind methods
         are called directly with rows of the log arrays (no conversion), and a motion task's
         reference is sent only when it changes (the controller keeps it)."""
@@ -185,7 +222,8 @@ class Experiment:
         L = {k: np.zeros((N,) + s) for k, s in dict(
             t=(), q=(6,), qd=(6,), tau=(6,), f_desired=(m,), f_measured=(m,), f_true=(m,), f_hat=(m,),
             R=(m,), active_state=(m,), contact_point=(m, 3), normal=(m, 3), task_ref=(K,), task_actual=(K,),
-            task_error=(K,), moving=(), status=(), ncontacts=(m,), slip_speed=(m,), sensing_variance=(m,)).items()}
+            task_error=(K,), moving=(), status=(), ncontacts=(m,), slip_speed=(m,), sensing_variance=(m,),
+            surface_pos=(m, 3), contact_point_link=(m, 3)).items()}
         envs = [plant.envs[c.environment] for c in sc.contacts]
         mj_m, mj_d = plant.model, plant.data
         env_gid = [int(mujoco.mj_name2id(mj_m, mujoco.mjtObj.mjOBJ_GEOM, e.geom)) for e in envs]
@@ -257,6 +295,9 @@ class Experiment:
         Lq, Lqd, Ltau, Lfd, Lfm, Lft = L["q"], L["qd"], L["tau"], L["f_desired"], L["f_measured"], L["f_true"]
         Lfh, Lerr, LR, Las, Lcp, Ln = L["f_hat"], L["task_error"], L["R"], L["active_state"], L["contact_point"], L["normal"]
         Lta, Lst, Lnc, Lslip, Lsv = L["task_actual"], L["status"], L["ncontacts"], L["slip_speed"], L["sensing_variance"]
+        Lsp, Lcpl = L["surface_pos"], L["contact_point_link"]
+        qpos_all, qvel_all = mj_d.qpos, mj_d.qvel
+        mounts = [sensors.mount_joints(mj_m, mj_d, e) for e in envs]
         warn = mj_d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]
         n_bad0 = warn.number
         f6 = np.zeros(6)
@@ -316,28 +357,31 @@ class Experiment:
                     p, Rl = xpos[b].tolist(), xmat[b].tolist()
                     g = geo_fn[i](p, Rl)
                     geo.append(g)
+                    # tangential slip speed (robot material point vs surface body), logged; with
+                    # surface roughness: zero-mean force along each contact's normal, variance rising
+                    # with it
+                    pl, n, pw = g
+                    pe = xpos[env_bid[i]].tolist()
+                    Lsp[k, i] = pe
+                    if k > 0:
+                        ppl, ppw, ppe = prev[i]
+                        x = cg._mv(Rl, ppl)
+                        v0 = (p[0] + x[0] - ppw[0] - (pe[0] - ppe[0])) / H
+                        v1 = (p[1] + x[1] - ppw[1] - (pe[1] - ppe[1])) / H
+                        v2 = (p[2] + x[2] - ppw[2] - (pe[2] - ppe[2])) / H
+                        if alpha < 1.0:  # [noise] sliding_speed_filter: low-passed slip velocity
+                            vf = vfilt[i]
+                            vf[0] += alpha * (v0 - vf[0])
+                            vf[1] += alpha * (v1 - vf[1])
+                            vf[2] += alpha * (v2 - vf[2])
+                            v0, v1, v2 = vf
+                        vn = v0 * n[0] + v1 * n[1] + v2 * n[2]
+                        vt = ((v0 - vn * n[0]) ** 2 + (v1 - vn * n[1]) ** 2 + (v2 - vn * n[2]) ** 2) ** 0.5
+                    else:
+                        vt = 0.0
+                    prev[i] = (pl, pw, pe)
+                    Lslip[k, i] = vt
                     if rough:
-                        # surface roughness: zero-mean force along each contact's normal, variance rising
-                        # with the tangential slip speed (robot material point vs surface body)
-                        pl, n, pw = g
-                        pe = xpos[env_bid[i]].tolist()
-                        if k > 0:
-                            ppl, ppw, ppe = prev[i]
-                            x = cg._mv(Rl, ppl)
-                            v0 = (p[0] + x[0] - ppw[0] - (pe[0] - ppe[0])) / H
-                            v1 = (p[1] + x[1] - ppw[1] - (pe[1] - ppe[1])) / H
-                            v2 = (p[2] + x[2] - ppw[2] - (pe[2] - ppe[2])) / H
-                            if alpha < 1.0:  # [noise] sliding_speed_filter: low-passed slip velocity
-                                vf = vfilt[i]
-                                vf[0] += alpha * (v0 - vf[0])
-                                vf[1] += alpha * (v1 - vf[1])
-                                vf[2] += alpha * (v2 - vf[2])
-                                v0, v1, v2 = vf
-                            vn = v0 * n[0] + v1 * n[1] + v2 * n[2]
-                            vt = ((v0 - vn * n[0]) ** 2 + (v1 - vn * n[1]) ** 2 + (v2 - vn * n[2]) ** 2) ** 0.5
-                        else:
-                            vt = 0.0
-                        prev[i] = (pl, pw, pe)
                         var_r[i] = var = sv * min(1.0, vt / vref)  # sensors.roughness_variance
                         xi = var ** 0.5 * rough_z_l[k][i]
                         if on_wrist[i]:
@@ -346,7 +390,6 @@ class Experiment:
                             Fw[2] += xi * n[2]
                         else:
                             geo[i] = (pl, n, pw, (xi * n[0], xi * n[1], xi * n[2]))
-                        Lslip[k, i] = vt
                 fm = Lfm[k]
                 ft = Lft[k]
                 for i in range(m):
@@ -355,6 +398,7 @@ class Experiment:
                     nrow = Ln[k, i]
                     nrow[:] = n
                     Lcp[k, i] = pw
+                    Lcpl[k, i] = pl
                     plb = pl_buf[i]
                     plb[:] = pl
                     set_geo(ctrl, names[i], plb, nrow)
@@ -362,9 +406,17 @@ class Experiment:
                     if on_wrist[i]:
                         Fi = Fw
                     else:
+                        # F/T sensor under the plate: the force its mount transmits to the ground
+                        # (spring k x + damper c xdot of each slide joint, along the joint axis)
+                        Fm = [0.0, 0.0, 0.0]
+                        for qa, da, kk, cc, ax in mounts[i]:
+                            fj = kk * qpos_all[qa] + cc * qvel_all[da]
+                            Fm[0] += fj * ax[0]
+                            Fm[1] += fj * ax[1]
+                            Fm[2] += fj * ax[2]
                         ne = noise_e_l[k][i]
                         xr = g[3] if len(g) > 3 else zero3
-                        Fi = (Fe[0] + ne[0] + xr[0], Fe[1] + ne[1] + xr[1], Fe[2] + ne[2] + xr[2])
+                        Fi = (Fm[0] + ne[0] + xr[0], Fm[1] + ne[1] + xr[1], Fm[2] + ne[2] + xr[2])
                     fm[i] = Fi[0] * n[0] + Fi[1] * n[1] + Fi[2] * n[2]
                     ft[i] = Fe[0] * n[0] + Fe[1] * n[1] + Fe[2] * n[2]
                     Lsv[k, i] = nvar + var_r[i]

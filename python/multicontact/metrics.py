@@ -1,18 +1,36 @@
 """Metrics of a logged experiment (experiment.py log dict / log.npz).
 
+All force metrics use the TRUE normal force (MuJoCo's contact force projected on the contact
+normal, noise free) smoothed by a centred 50 ms moving average (SMOOTH_SAMPLES): the loop
+turns the sensor noise into a ripple on the true force.
+
 Per step of a contact's force command (an edge of its square wave; the segment runs to the
 next command edge of any contact):
-  settling_time  2 % settling of the TRUE normal force (sensor under the surface,
-                 noise free; smoothed by a centred 50 ms moving average, SMOOTH_SAMPLES): last time |f - f_final| (f_final = mean of the segment's last 30 %) leaves max(2 % of |step|, 3 std
-                 of f over the segment's last 30 %) — with sensor noise in the loop a
-                 pure 2 % band (0.2 N for 10 N) is below the force ripple the noise causes.
-  overshoot      % of the step size beyond the final value (same smoothed force).
+  settling_time  last time |f - f_final| leaves the band (f_final = mean of the segment's last
+                 30 %).  band = max(2 % of |step|, 3 std of f over the PRE-STEP window: the
+                 steady state of the previous level, PRE_STEP_WINDOW before the edge, cut at
+                 the previous command edge of any contact).  ``band_pct`` = band / |step| in %.
+                 If the band needed exceeds MAX_BAND_FRAC (5 %) of the step, or f has not
+                 entered the band by the next edge, the step is NOT SETTLED: settling_time is
+                 None (left out of medians, counted in ``unsettled``).
+  overshoot      % of the step size beyond the final value.
   ss_error       mean(f_true - f_d) and mean(f_measured - f_d) over the segment's last 30 %.
-  coupling_peak  largest |f_true - f_d| of every other contact within 0.5 s of the edge.
-Per contact: force RMS error (true) while a motion command moves; loss of contact
-(fraction of samples with no MuJoCo contact); on-line variance estimate R mean while
-static vs while moving; the sensing model's variance (sensor noise + surface roughness)
-static vs while the contact slides (slip speed >= sliding_speed_ref).  Per motion task row: RMS and max tracking error while moving.
+  coupling_peak  per other contact: largest |(f - f_d) - baseline| within COUPLING_WINDOW
+                 after the edge (cut at the next command edge of any contact), baseline =
+                 mean of (f - f_d) over the BASELINE_WINDOW before the edge: the disturbance
+                 the step causes, not the offset the other contact already had.
+Per contact: force RMS error while a motion command moves, leaving out EXCLUDE_AFTER_EDGE
+(0.7 s) after every force-command edge of any contact (else the step transients dominate);
+loss of contact (fraction of samples with no MuJoCo contact after 0.5 s); the on-line
+variance estimate R while not sliding (slip speed < NOT_SLIDING_FRAC * sliding_speed_ref)
+and while sliding (slip speed >= sliding_speed_ref); the sensing model's variance (sensor
+noise + surface roughness) in the same two sets; sliding = the contact point's tangential
+travel relative to the surface body (normal component and the surface's own motion removed)
+after 0.5 s: largest distance from the point at 0.5 s (sliding_travel) and path length of its
+50 ms smoothed track (sliding_path), the fraction of the samples sliding (slip speed >=
+sliding_speed_ref), and the contact point's largest travel in the robot link's frame
+(link_travel; the forearm: along the link).
+Per motion task row: RMS and max tracking error while moving.
 """
 from __future__ import annotations
 
@@ -24,11 +42,17 @@ def step_edges(t, fd, tol=1e-9):
     return [int(i) + 1 for i in np.where(d)[0]]
 
 
-#: centred moving average [samples] applied to the true force before settling / overshoot are
+#: centred moving average [samples] applied to the true force before the force metrics are
 #: read: the sensor noise that the loop feeds back makes a ~0.3 N std ripple on the TRUE force
 #: (an exact-model run with 0.6 N^2 noise showed "7 % overshoot" and 0.16-0.8 s "settling" that
 #: were ripple peaks, not the step response); 25 samples = 50 ms, short against the 0.23 s design.
 SMOOTH_SAMPLES = 25
+PRE_STEP_WINDOW = 0.3  # [s] ripple estimate before the edge (steady state of the previous level)
+MAX_BAND_FRAC = 0.05  # a band above 5 % of the step: "not settled"
+COUPLING_WINDOW = 0.5  # [s]
+BASELINE_WINDOW = 0.2  # [s]
+EXCLUDE_AFTER_EDGE = 0.7  # [s] left out of the force RMS error while moving
+NOT_SLIDING_FRAC = 0.1  # "not sliding": slip speed < 10 % of sliding_speed_ref
 
 
 def smooth(x, n=SMOOTH_SAMPLES):
@@ -43,23 +67,46 @@ def smooth(x, n=SMOOTH_SAMPLES):
     return (c[hi] - c[lo]) / (hi - lo)
 
 
-def step_metrics(t, fd, f, i0, i1, band_frac=0.02):
+def step_metrics(t, fd, fs, i0, i1, p0, band_frac=0.02, max_band_frac=MAX_BAND_FRAC):
+    """One step at sample i0 (segment to i1) of the SMOOTHED true force ``fs``; ``p0`` = first
+    sample of the pre-step ripple window (the window is [p0, i0 - SMOOTH_SAMPLES // 2), so the
+    centred average does not reach over the edge)."""
     f0, f1 = fd[i0 - 1], fd[i0]
     step = f1 - f0
-    seg = smooth(f[i0:i1])
+    seg = fs[i0:i1]
     tail = seg[int(0.7 * len(seg)):]
-    band = max(band_frac * abs(step), 3.0 * float(np.std(tail)))
+    pre = fs[p0:max(p0 + 2, i0 - SMOOTH_SAMPLES // 2)]
+    ripple = float(np.std(pre)) if len(pre) > 1 else 0.0
+    band = max(band_frac * abs(step), 3.0 * ripple)
     final = float(np.mean(tail))  # settling towards the final value (ss error reported separately)
-    out = np.abs(seg - final) > band
-    idx = np.where(out)[0]
-    ts = float(t[i0 + idx[-1] + 1] - t[i0]) if len(idx) and idx[-1] + 1 < len(seg) else (0.0 if not len(idx) else float("nan"))
+    ts = None
+    if band <= max_band_frac * abs(step) + 1e-12:
+        idx = np.where(np.abs(seg - final) > band)[0]
+        if not len(idx):
+            ts = 0.0
+        elif idx[-1] + 1 < len(seg):
+            ts = float(t[i0 + idx[-1] + 1] - t[i0])
     over = (np.max((seg - final) * np.sign(step))) / abs(step) * 100.0
     return {"t": float(t[i0]), "from": float(f0), "to": float(f1), "settling_time": ts, "band": band,
+            "band_pct": 100.0 * band / abs(step), "ripple_std_pre": ripple,
             "overshoot_pct": float(max(0.0, over)), "ss_error_true": float(np.mean(tail - f1))}
 
 
 class InvalidLog(ValueError):
     """A log with non-finite signals (a blown-up run): it must not be summarised."""
+
+
+def _travel(p):
+    """Largest distance of a point track (N, 3) from its first sample [m]."""
+    return float(np.max(np.linalg.norm(p - p[0], axis=1))) if len(p) else 0.0
+
+
+def _path(p):
+    """Path length of a point track (N, 3) smoothed like the forces (50 ms) [m]."""
+    if len(p) < 2:
+        return 0.0
+    ps = np.column_stack([smooth(p[:, i]) for i in range(p.shape[1])])
+    return float(np.sum(np.linalg.norm(np.diff(ps, axis=0), axis=1)))
 
 
 def compute_metrics(L: dict) -> dict:
@@ -72,51 +119,77 @@ def compute_metrics(L: dict) -> dict:
             raise InvalidLog(f"log signal {k!r} is not finite from t = {t[first]:.3f} s: the run diverged")
     names = [str(x) for x in L["contact_names"]]
     fd, ft, fm = L["f_desired"], L["f_true"], L["f_measured"]
+    fs = np.column_stack([smooth(ft[:, j]) for j in range(ft.shape[1])])
+    err_s = fs - fd
     moving = L["moving"].astype(bool)
     ts_design = L["designed_settling_time"]
+    dt = t[1] - t[0]
     res = {"contacts": {}, "tasks": {}}
-    win = int(round(0.5 / (t[1] - t[0]))) if len(t) > 1 else 1
+    win = int(round(COUPLING_WINDOW / dt))
+    nbase = int(round(BASELINE_WINDOW / dt))
+    npre = int(round(PRE_STEP_WINDOW / dt))
+    # a step's segment ends at the next command edge of ANY contact (else the last edge of
+    # a square would be judged over the other contacts' steps that follow it)
+    all_edges = sorted({e for k in range(fd.shape[1]) for e in step_edges(t, fd[:, k])})
+    bounds = [0] + all_edges + [len(t)]
+    vref = float(L.get("sliding_speed_ref", 0.005))
+    slip = L["slip_speed"] if "slip_speed" in L else np.zeros_like(ft)
+    after = t > min(0.5, 0.5 * t[-1])
+    near_edge = np.zeros(len(t), bool)
+    for e in all_edges:
+        near_edge[e:e + int(round(EXCLUDE_AFTER_EDGE / dt))] = True
     for j, n in enumerate(names):
-        edges = step_edges(t, fd[:, j])
-        # a step's segment ends at the next command edge of ANY contact (else the last edge of
-        # a square would be judged over the other contacts' steps that follow it)
-        all_edges = sorted({e for k in range(fd.shape[1]) for e in step_edges(t, fd[:, k])} | {len(t)})
         steps = []
-        for a in edges:
-            b = next(e for e in all_edges if e > a)
+        for a in step_edges(t, fd[:, j]):
+            b = next(e for e in bounds if e > a)
+            prev = max(e for e in bounds if e < a)
             if b - a < 10:
                 continue
-            s = step_metrics(t, fd[:, j], ft[:, j], a, b)
+            s = step_metrics(t, fd[:, j], fs[:, j], a, b, max(prev, a - npre))
             tail = slice(a + int(0.7 * (b - a)), b)
             s["ss_error_measured"] = float(np.mean(fm[tail, j] - fd[tail, j]))
-            s["coupling_peak"] = {o: float(np.max(np.abs(ft[a:a + win, k] - fd[a:a + win, k])))
+            w1 = min(a + win, b)
+            w0 = max(prev, a - nbase)
+            s["coupling_peak"] = {o: float(np.max(np.abs(err_s[a:w1, k] - np.mean(err_s[w0:a, k]))))
                                   for k, o in enumerate(names) if k != j}
             s["designed_settling_time"] = float(ts_design[j])
             steps.append(s)
-        c = {"steps": steps}
-        after = t > min(0.5, 0.5 * t[-1])
+        c = {"steps": steps, "unsettled": sum(s["settling_time"] is None for s in steps)}
         c["contact_loss_fraction"] = float(np.mean(L["ncontacts"][after, j] == 0))
         c["min_true_force"] = float(np.min(ft[after, j]))
-        if moving.any():
-            c["rms_error_moving"] = float(np.sqrt(np.mean((ft[moving, j] - fd[moving, j]) ** 2)))
-            c["R_moving"] = float(np.mean(L["R"][moving & after, j]))
-        static = (~moving) & after
-        c["R_static"] = float(np.mean(L["R"][static, j])) if static.any() else float("nan")
+        sel = moving & ~near_edge
+        c["rms_error_moving"] = (float(np.sqrt(np.mean((ft[sel, j] - fd[sel, j]) ** 2))) if sel.any()
+                                 else float("nan"))
+        c["rms_error_moving_samples"] = int(sel.sum())
+        still = after & (slip[:, j] < NOT_SLIDING_FRAC * vref)
+        slide = after & (slip[:, j] >= vref)
+        R = L["R"][:, j]
+        c["R_not_sliding"] = float(np.mean(R[still])) if still.any() else float("nan")
+        c["R_sliding"] = float(np.mean(R[slide])) if slide.any() else float("nan")
+        c["sliding_fraction"] = float(np.mean(slide[after])) if after.any() else 0.0
         if "sensing_variance" in L:  # the sensing model's variance (sensor noise + roughness)
             sv = L["sensing_variance"][:, j]
-            c["sensing_variance_static"] = float(np.mean(sv[static])) if static.any() else float(np.min(sv))
-            slide = after & (L["slip_speed"][:, j] >= float(L.get("sliding_speed_ref", 0.005)))
+            c["sensing_variance_not_sliding"] = float(np.mean(sv[still])) if still.any() else float("nan")
             c["sensing_variance_sliding"] = float(np.mean(sv[slide])) if slide.any() else float("nan")
-            c["R_sliding"] = float(np.mean(L["R"][slide, j])) if slide.any() else float("nan")
+        # sliding: the contact point relative to the surface body, normal component removed
         p = L["contact_point"][:, j]
-        c["contact_travel"] = float(np.max(np.linalg.norm(p - p[0], axis=1)))
+        if "surface_pos" in L:
+            p = p - L["surface_pos"][:, j]
+        nrm = L["normal"][:, j]
+        pt = p - np.sum(p * nrm, axis=1, keepdims=True) * nrm
+        c["sliding_travel"] = _travel(pt[after])
+        c["sliding_path"] = _path(pt[after])
+        if "contact_point_link" in L:
+            c["link_travel"] = _travel(L["contact_point_link"][after, j])
         res["contacts"][n] = c
     for r, n in enumerate([str(x) for x in L["task_names"]]):
         e = L["task_error"][:, r]
-        sel = moving if moving.any() else (t > min(0.5, 0.5 * t[-1]))
+        sel = moving if moving.any() else after
         res["tasks"][n] = {"rms_error": float(np.sqrt(np.mean(e[sel] ** 2))), "max_error": float(np.max(np.abs(e[sel]))),
                            "while": "moving" if moving.any() else "static"}
     settle = [s["settling_time"] for c in res["contacts"].values() for s in c["steps"]]
-    res["summary"] = {"median_settling_time": float(np.nanmedian(settle)) if settle else float("nan"),
-                      "max_settling_time": float(np.nanmax(settle)) if settle else float("nan")}
+    done = [x for x in settle if x is not None]
+    res["summary"] = {"median_settling_time": float(np.median(done)) if done else float("nan"),
+                      "max_settling_time": float(np.max(done)) if done else float("nan"),
+                      "steps": len(settle), "unsettled": len(settle) - len(done)}
     return res

@@ -160,7 +160,9 @@ class Scenario:
     joint_viscous: bool = True
     joint_coulomb: bool = True
     delay_steps: int = 1
-    inertia_scale: float = 1.0  # controller-side model error
+    # controller-side model error: the controller's masses, link inertias and rotor armature
+    # are all scaled by this factor (the plant keeps the robot file's values)
+    inertia_scale: float = 1.0
     noise_variance: float = 0.6
     # surface-roughness sensing model (simulation/sensors.roughness_variance): extra zero-mean
     # noise along a contact's normal on its sensed force, variance rising with the contact's
@@ -336,7 +338,10 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
         if "command" in t:
             c.command = _command(f, f"{key}.command", t["command"])
         sc.contacts.append(c)
-    for i, t in enumerate(data.get("tasks", [])):
+    tasks = data.get("tasks", [])
+    if not isinstance(tasks, list):
+        raise ScenarioError(f, "tasks", f"must be a list of [[tasks]] tables, got {tasks!r}")
+    for i, t in enumerate(tasks):
         key = f"tasks[{i}]"
         _check_keys(f, key, t, {"name", "type", "kp", "kd", "link", "point", "axes", "joint", "contact", "command"})
         typ = t.get("type")
@@ -363,6 +368,8 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
             if len(ts.axes) != 1 and "command" in t:
                 raise ScenarioError(f, f"{key}.command", "commands are supported for one-axis point tasks only")
         if "command" in t:
+            if not isinstance(t["command"], dict):
+                raise ScenarioError(f, f"{key}.command", f"must be a table, got {t['command']!r}")
             if typ == "orientation" and t["command"].get("type", "hold") != "hold":
                 raise ScenarioError(f, f"{key}.command.type", "orientation tasks only support 'hold'")
             ts.command = _command(f, f"{key}.command", t["command"])

@@ -133,7 +133,8 @@ class Plant:
         """Sensor readings at the current time.  Wrenches: the robot on the
         environment, world axes [N, N m].  Normal forces f = F . n [N] (n robot ->
         environment) for every contact of the scene: 'table' and 'board' from the
-        wrist sensor, 'forearm_object' from the sensor under that environment.
+        wrist sensor, 'forearm_object' from the load cell under that environment's plate
+        (the force its mount transmits, sensors.mount_force).
         Gaussian noise of ``noise_variance`` on each wrench component (rng None:
         noise free)."""
         m, d = self.model, self.data
@@ -148,7 +149,9 @@ class Plant:
             if name in ("table", "board"):
                 normal_forces[name] = sensors.normal_force(wrist, env.normal)
             else:
-                w = sensors.add_noise(sensors.environment_wrench(m, d, env), rng, var)
+                # load cell under the plate: the mount's force (sensors.mount_force), no torque part
+                W = np.concatenate([sensors.mount_force(m, d, env), np.zeros(3)])
+                w = sensors.add_noise(W, rng, var)
                 out[f"{name}_wrench"] = w
                 normal_forces[name] = sensors.normal_force(w, env.normal)
         out["normal_forces"] = normal_forces

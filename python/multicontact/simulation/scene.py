@@ -203,8 +203,9 @@ class Scene:
         body.add_geom(name=f"{name}_surface", contype=ENV_CONTYPE, conaffinity=ENV_CONAFFINITY, condim=3,
                       friction=[surf.friction, 0.005, 0.0001], solref=CONTACT_SOLREF[:2], solimp=CONTACT_SOLIMP,
                       rgba=[0.4, 0.6, 0.8, 1.0], **geom)
-        # The environment's F/T sensor sits at this site, between the (massless) contact
-        # surface and the spring mount: see sensors.environment_wrench.
+        # Reference point of the environment's wrenches (sensors.environment_wrench: the contact
+        # force, ground truth); the forearm object's load cell under the plate reads the mount's
+        # force instead (sensors.mount_force).
         body.add_site(name=f"{name}_ft", pos=[0, 0, 0], size=[0.01, 0, 0])
         self.envs[name] = EnvInfo(name=name, normal=np.asarray(n, float), point=np.asarray(point, float),
                                   stiffness=surf.stiffness, body=name, joint=f"{name}_mount",

@@ -16,9 +16,12 @@ projected on the table normal (world -z) and the board force its projection on
 the board normal (world -y).  Friction at one contact therefore leaks into the
 other's estimate only through components along the other normal.
 
-Environment sensor.  An ideal F/T between the (massless) contact surface and its
-spring mount: the sum of the MuJoCo contact wrenches acting on the environment's
-surface geom (mj_contactForce), reduced to the environment site.
+Environment sensor (the forearm object's).  A load cell under the plate, between the plate
+and the ground: it reads the force the plate's mount transmits, i.e. the spring k x plus the
+damper c x_dot of every slide joint of the environment body (normal mount and, where present,
+the two tangential ones), along the joint axes (:func:`mount_force`).  It differs from the
+contact force (:func:`environment_wrench`, MuJoCo's contact solver: the ground truth) by the
+plate's inertia m a (gravity is compensated in the scene).
 """
 from __future__ import annotations
 
@@ -100,3 +103,28 @@ def roughness_variance(slip_speed: float, sliding_variance: float, speed_ref: fl
     if sliding_variance <= 0.0:
         return 0.0
     return float(sliding_variance) * min(1.0, max(0.0, float(slip_speed)) / float(speed_ref))
+
+
+def mount_joints(m: mujoco.MjModel, d: mujoco.MjData, env) -> list:
+    """The slide joints of environment ``env``'s body: [(qpos adr, dof adr, stiffness,
+    damping, world axis tuple)] (the body does not rotate: its axes are world axes)."""
+    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, env.body)
+    out = []
+    for j in range(m.njnt):
+        if m.jnt_bodyid[j] != bid:
+            continue
+        ax = np.asarray(m.jnt_axis[j], float)
+        ax = ax / np.linalg.norm(ax)
+        out.append((int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j]), float(m.jnt_stiffness[j]),
+                    float(m.dof_damping[m.jnt_dofadr[j]]), tuple(float(x) for x in ax)))
+    return out
+
+
+def mount_force(m: mujoco.MjModel, d: mujoco.MjData, env) -> np.ndarray:
+    """Force [N, world] a load cell under environment ``env``'s plate reads: what the plate
+    pushes on the ground through its mount, sum over its slide joints of (k x + c x_dot) axis;
+    positive along n when the robot pushes the plate in."""
+    F = np.zeros(3)
+    for qa, da, k, c, ax in mount_joints(m, d, env):
+        F += (k * d.qpos[qa] + c * d.qvel[da]) * np.asarray(ax)
+    return F
