@@ -15,8 +15,8 @@ ctrl = mc.Controller(robot)
 
 # Contacts (eq. 1-2): point in the link frame, normal in the world, robot -> environment.
 ctrl.add_point_contact("forearm", "link3", [0.06, 0.20, 0.15], np.array([-1.0, 0.0, -1.0]) / np.sqrt(2))
-ctrl.add_point_contact("table", "link6", [0.0, 0.0, 0.165], [0, 0, -1])
-ctrl.add_point_contact("board", "link6", [0.0, -0.135, 0.08], [0, -1, 0])
+ctrl.add_point_contact("table", "link6", [0.10, 0.0, 0.165], [0, 0, -1])  # tool tips of models/puma560.xml
+ctrl.add_point_contact("board", "link6", [0.0, -0.135, 0.03], [0, -1, 0])
 
 # One Active Observer per contact row, designed for the paper's 0.23 s settling time.
 for name, ks in (("forearm", 6000.0), ("table", 6000.0), ("board", 3000.0)):
