@@ -40,16 +40,23 @@ def time_full(name, dur):
     return time.perf_counter() - t0, res
 
 
-def time_mujoco(name, dur, log):
-    """Replay the applied torques through the bare MuJoCo calls of Plant.step."""
-    ex = Experiment(load_scenario(name), duration=dur)
-    plant = ex.plant
-    m, d = plant.model, plant.data
+def _replay_setup(name, dur, log):
+    """A fresh plant and the torques the closed loop applied at each control step (the
+    one-period delay included), for replaying its trajectory through MuJoCo alone."""
+    plant = Experiment(load_scenario(name), duration=dur).plant
     N = len(log["t"])
     ds = plant.delay_steps
     applied = np.empty((N, 6))
     applied[:ds] = plant.applied_tau
     applied[ds:] = log["tau"][:N - ds]
+    return plant, applied
+
+
+def time_mujoco(name, dur, log):
+    """Replay the applied torques through the bare MuJoCo calls of Plant.step."""
+    plant, applied = _replay_setup(name, dur, log)
+    m, d = plant.model, plant.data
+    N = len(applied)
     nsub = plant.substeps
     qfrc = d.qfrc_applied
     step, fwd, rne = mujoco.mj_step, mujoco.mj_forward, mujoco.mj_rnePostConstraint
@@ -84,14 +91,9 @@ def time_update(name, dur, log):
 
 def check_replay(name, dur, log):
     """The MuJoCo-alone replay follows the closed loop's trajectory (q at every step)."""
-    ex = Experiment(load_scenario(name), duration=dur)
-    plant = ex.plant
+    plant, applied = _replay_setup(name, dur, log)
     m, d = plant.model, plant.data
-    N = len(log["t"])
-    ds = plant.delay_steps
-    applied = np.empty((N, 6))
-    applied[:ds] = plant.applied_tau
-    applied[ds:] = log["tau"][:N - ds]
+    N = len(applied)
     err = 0.0
     for k in range(N):
         err = max(err, float(np.abs(d.qpos[:6] - log["q"][k]).max()))
