@@ -174,3 +174,27 @@ def test_tradeoff_figure_command(tmp_path, capsys):
     assert np.all(np.diff(rip) > 0) and ts[0] > 2 * ts[-1]
     np.testing.assert_allclose(rip_pred, rip, rtol=0.2)
     assert report_main(["--tradeoff", str(png), "--noise", "0"]) == 2
+
+
+def test_scene_ripple_is_the_rms_about_each_segments_line():
+    """scene_ripple: a known noise on top of steps and slow drifts comes back as its sigma (the
+    drift and the step transients, before each segment's last 30 %, are not ripple)."""
+    from multicontact.force_control.tradeoff import scene_ripple
+    rng = np.random.default_rng(3)
+    t = np.arange(6000) * H
+    fd = np.column_stack([np.where((t // 2.0) % 2 == 0, 5.0, 15.0), np.full(t.size, 8.0)])
+    ft = fd + 0.4 * t[:, None] + np.where(t % 2.0 < 0.5, 3.0, 0.0)[:, None] + rng.normal(0.0, 0.3, fd.shape)
+    assert scene_ripple({"t": t, "f_desired": fd, "f_true": ft}) == pytest.approx(0.3, rel=0.05)
+
+
+def test_scene_tradeoff_ripple_grows_with_q_p(tmp_path, capsys):
+    """In the closed-loop 4.2 static scene (plant, friction and noise as shipped) a larger
+    active-state weight passes more of the sensor noise onto the true force (full run: 0.11 N
+    at q_p = 0.1, 0.41 N at 100), as on the discrete plant; and the command's scene option."""
+    from multicontact.force_control.tradeoff import scene_scan
+    rows = scene_scan("paper_4_2_static", (0.1, 100.0), duration=6.0)
+    assert all(r["steps"] > 0 and math.isfinite(r["ripple"]) for r in rows)
+    assert rows[1]["ripple"] > 2.0 * rows[0]["ripple"]
+    assert report_main(["--scene", "paper_4_2_static"]) == 2
+    assert report_main(["--tradeoff", str(tmp_path / "x.png"), "--scene", "no_such_scene"]) == 2
+    assert "no_such_scene" in capsys.readouterr().err

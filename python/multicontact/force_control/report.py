@@ -16,7 +16,9 @@ with the true stiffness at 0.5x, 1x, 2x the model and measurement noise of varia
 
 ``--tradeoff FILE.png`` writes instead the observer's trade-off figure (aob.md section 9,
 multicontact.force_control.tradeoff): settling under a 0.5x stiffness mismatch and the true
-force's ripple against q_p, measured on the discrete plant with --noise, beside the rule.
+force's ripple against q_p, measured on the discrete plant with --noise, beside the rule;
+with ``--scene SCENARIO`` also measured in that closed-loop scene (tradeoff.scene_scan: every
+contact's observer_q scanned, the plant and noise as the scenario has them).
 
 Metrics are taken on the true plant force (not the measurement) after the commanded step.
 With noise a single realisation of the force never stays inside a 2 % band of a 10 N step
@@ -202,16 +204,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=pos, default=1.5, help="simulated time after the step [s]")
     p.add_argument("--tradeoff", metavar="PNG", default=None,
                    help="write the q_p trade-off figure (settling and ripple vs q_p) to PNG and print its table")
+    p.add_argument("--scene", metavar="SCENARIO", default=None,
+                   help="with --tradeoff: also scan q_p in this scenario (shipped name or TOML path)")
     return p
 
 
 def run_tradeoff(path, settling_time: float = 0.23, ks: float = 6000.0, h: float = 0.002,
-                 noise: float = 0.6, runs: int = 100, seed: int = 0, q_f: float = 1e-3, out=None) -> list[dict]:
-    """The trade-off scan (tradeoff.tradeoff_scan), printed and drawn to ``path``."""
-    from .tradeoff import plot_tradeoff, tradeoff_scan
+                 noise: float = 0.6, runs: int = 100, seed: int = 0, q_f: float = 1e-3, out=None,
+                 scene=None, scene_qps=None) -> list[dict]:
+    """The trade-off scan (tradeoff.tradeoff_scan), printed and drawn to ``path``; with
+    ``scene`` the scene's scan (tradeoff.scene_scan) beside it."""
+    from .tradeoff import SCENE_QP_SCAN, plot_tradeoff, scene_scan, tradeoff_scan
     out = sys.stdout if out is None else out
     if noise <= 0.0:
         raise ValueError("--tradeoff needs --noise > 0 (the ripple is the noise passed on)")
+    if scene is not None:  # a bad scenario is reported before the plant's scan runs
+        from multicontact.attribution import load_scenario_dict
+        load_scenario_dict(scene)
     d = design_aob(settling_time, ks, h)
     rows = tradeoff_scan(d, R=noise, q_f=q_f, runs=min(runs, 100), seed=seed)
     print(f"q_p scan, R = {noise} N^2, q_f = {q_f}: measured = discrete plant, on-line R (settling of the "
@@ -222,11 +231,24 @@ def run_tradeoff(path, settling_time: float = 0.23, ks: float = 6000.0, h: float
     for r in rows:
         print(f"{r['q_p']:>10.3g}{_fmt(r['settling'], '.3f'):>14}{r['ripple']:>12.3f}"
               f"{r['predicted_ripple']:>17.3f}{_fmt(r['predicted_rejection_time'], '.3f'):>20}", file=out)
-    plot_tradeoff({"discrete plant, measured (step at 0.5x stiffness)":
-                   [(r["q_p"], r["settling"], r["ripple"]) for r in rows],
-                   "rule, predicted (disturbance rejection)":
-                   [(r["q_p"], r["predicted_rejection_time"], r["predicted_ripple"]) for r in rows]},
-                  path, title=f"AOB observer trade-off (R = {noise} N^2, settling {settling_time} s design)")
+    series = {"discrete plant, measured (step at 0.5x stiffness)":
+              [(r["q_p"], r["settling"], r["ripple"]) for r in rows],
+              "rule, predicted (disturbance rejection)":
+              [(r["q_p"], r["predicted_rejection_time"], r["predicted_ripple"]) for r in rows]}
+    if scene is not None:
+        srows = scene_scan(scene, SCENE_QP_SCAN if scene_qps is None else scene_qps, q_f=q_f)
+        print(f"\nscene {scene}: every contact's observer_q = [{q_f:g}, 1e-12, 1e-12, q_p] (plant and noise "
+              "of the scenario); settling = median over the steps that settle (to the final value / to the "
+              "command), ripple = rms of the raw true force about each segment's line over its last 30 %", file=out)
+        print(f"{'q_p':>10}{'settling [s]':>14}{'settled':>10}{'to command [s]':>16}{'settled':>10}{'ripple [N]':>12}",
+              file=out)
+        for r in srows:
+            print(f"{r['q_p']:>10.3g}{_fmt(r['settling'], '.3f'):>14}{r['settled']:>5} of {r['steps']:<2}"
+                  f"{_fmt(r['settling_command'], '.3f'):>16}{r['settled_command']:>5} of {r['steps']:<2}"
+                  f"{_fmt(r['ripple'], '.3f'):>12}", file=out)
+        series[f"scene {scene}, measured (median of the steps that settle)"] = [
+            (r["q_p"], r["settling"], r["ripple"]) for r in srows]
+    plot_tradeoff(series, path, title=f"AOB observer trade-off (R = {noise} N^2, settling {settling_time} s design)")
     print(f"wrote {path}", file=out)
     return rows
 
@@ -236,7 +258,11 @@ def main(argv=None) -> int:
     try:
         if args.tradeoff:
             run_tradeoff(args.tradeoff, args.settling_time, args.ks, args.h, args.noise, args.runs, args.seed,
-                         q_f=args.q[0])
+                         q_f=args.q[0], scene=args.scene)
+            return 0
+        if args.scene:
+            print("error: --scene needs --tradeoff", file=sys.stderr)
+            return 2
             return 0
         run_report(args.settling_time, args.ks, args.h, args.delay, args.noise, args.seed,
                    args.step, tuple(args.q), args.window, t_post=args.duration,

@@ -5,8 +5,11 @@ with the C++ AOB (on-line R) in closed loop with the plant, beside the rule's pr
 
     python -m multicontact.force_control.report --tradeoff tradeoff.png
 
-:func:`plot_tradeoff` takes any series of (q_p, settling [s], ripple [N]) points, so a scene's
-scan (e.g. paper_4_2_static with a q_p scenario key) can be drawn beside the plant's.
+:func:`plot_tradeoff` takes any series of (q_p, settling [s], ripple [N]) points; :func:`scene_scan`
+measures them in a closed-loop scene (the scenario's every contact given observer_q =
+[q_f, 1e-12, 1e-12, q_p]), drawn beside the plant's with
+
+    python -m multicontact.force_control.report --tradeoff tradeoff.png --scene paper_4_2_static
 """
 from __future__ import annotations
 
@@ -77,6 +80,72 @@ def tradeoff_scan(design: AobDesign, q_ps: Sequence[float] = QP_SCAN, R: float =
     return rows
 
 
+#: the scene scan's q_p values (the plant's; a 4.2 static run takes about a second)
+SCENE_QP_SCAN = QP_SCAN
+
+
+def scene_ripple(L: dict) -> float:
+    """The true force's ripple in a scene log [N]: over the last 30 % of every segment between
+    command edges (any contact's; the steady state, where the discrete plant's ripple is
+    measured too), the rms of the raw true normal force about its least-squares line (a slow
+    drift, e.g. a step still creeping in through stiction, is not ripple), pooled over the
+    contacts and segments."""
+    from multicontact.metrics import step_edges
+    t, fd, ft = L["t"], np.asarray(L["f_desired"]), np.asarray(L["f_true"])
+    edges = sorted({e for k in range(fd.shape[1]) for e in step_edges(t, fd[:, k])})
+    bounds = [0] + edges + [len(t)]
+    sq, n = 0.0, 0
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        seg = ft[a + int(0.7 * (b - a)):b]
+        if len(seg) < 10:
+            continue
+        x = np.arange(len(seg), dtype=float)
+        coef = np.polyfit(x, seg, 1)
+        sq += float(np.sum((seg - (np.outer(x, coef[0]) + coef[1])) ** 2))
+        n += seg.size
+    return math.sqrt(sq / n) if n else math.nan
+
+
+def scene_scan(scenario="paper_4_2_static", q_ps: Sequence[float] = SCENE_QP_SCAN, q_f: float = 1e-3,
+               duration: float | None = None, progress=None) -> list[dict]:
+    """Per q_p, the scenario run with every contact's observer_q = [q_f, 1e-12, 1e-12, q_p]
+    (plant, noise and seed unchanged): ``settling`` = median settling time [s] of the true
+    force toward each step's final value over all contacts' steps that settle (metrics.py:
+    50 ms smoothing, band max(2 %, 3 sigma), <= 5 %), ``settled`` / ``steps`` the count,
+    ``settling_command`` the median toward the commanded force and ``settled_command`` its
+    count, ``ripple`` = :func:`scene_ripple`. A diverged run gives NaN settling and ripple."""
+    from multicontact.attribution import load_scenario_dict, variant_dict
+    from multicontact.experiment import SimulationDiverged, run_scenario
+    from multicontact.metrics import InvalidLog, compute_metrics
+    from multicontact.scenario import parse_scenario
+
+    data, path = load_scenario_dict(scenario)
+    rows = []
+    for qp in q_ps:
+        def _set_q(d, qp=float(qp)):
+            for c in d.get("contacts", []):
+                c["observer_q"] = [float(q_f), 1e-12, 1e-12, qp]
+        sc = parse_scenario(variant_dict(data, _set_q), path)
+        row = dict(q_p=float(qp), settling=math.nan, settled=0, steps=0, settling_command=math.nan,
+                   settled_command=0, ripple=math.nan)
+        try:
+            res = run_scenario(sc, duration=duration)
+            met = compute_metrics(res.log)
+        except (SimulationDiverged, InvalidLog):
+            rows.append(row)
+            continue
+        steps = [s for cm in met["contacts"].values() for s in cm["steps"]]
+        ts = [v for v in (s["settling_time"] for s in steps) if v is not None and math.isfinite(v)]
+        tc = [v for v in (s.get("settling_time_command") for s in steps) if v is not None and math.isfinite(v)]
+        row.update(settling=float(np.median(ts)) if ts else math.inf, settled=len(ts), steps=len(steps),
+                   settling_command=float(np.median(tc)) if tc else math.inf, settled_command=len(tc),
+                   ripple=scene_ripple(res.log))
+        rows.append(row)
+        if progress is not None:
+            print(f"  q_p = {qp:g}: {len(ts)} of {len(steps)} settled", file=progress, flush=True)
+    return rows
+
+
 def plot_tradeoff(series: Mapping[str, Sequence[tuple]], path, title: str | None = None):
     """Settling time and true-force ripple against q_p, one line per series; each series a
     sequence of (q_p, settling [s], ripple [N]) points. Writes a PNG to ``path``."""
@@ -100,10 +169,11 @@ def plot_tradeoff(series: Mapping[str, Sequence[tuple]], path, title: str | None
     a3.set(xlabel="true-force ripple std [N]", ylabel="settling time [s]", title="trade-off")
     for a in (a1, a2, a3):
         a.grid(True, which="both", alpha=0.3)
-        a.legend(fontsize=7)
+    handles, labels = a1.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(3, len(labels)), fontsize=8)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
