@@ -218,9 +218,14 @@ def test_model_limits_and_none():
     d["robot"]["torque_limits"] = "model"
     ex = Experiment(parse_scenario(d, "f.toml"), duration=0.01)
     assert np.all(np.isinf(ex.ctrl.torque_limits))  # the PUMA file has no actuatorfrcrange
+    # the Panda's file has them: "model" (the default, as the controller's) applies them, "none" removes them
+    d = tomllib.loads(Path(load_scenario("panda_whole_arm").path).read_text())
+    assert "torque_limits" not in d.get("robot", {})
+    ex = Experiment(parse_scenario(d, "f.toml"), duration=0.01)
+    np.testing.assert_array_equal(ex.ctrl.torque_limits, [87, 87, 87, 87, 12, 12, 12])
     d["robot"]["torque_limits"] = "none"
     ex = Experiment(parse_scenario(d, "f.toml"), duration=0.01)
-    assert np.all(np.isinf(ex.ctrl.torque_limits)) or ex.ctrl.torque_limits.size == 0
+    assert np.all(np.isinf(ex.ctrl.torque_limits))
 
 
 def test_scenario_without_lifecycle_is_unchanged():

@@ -177,7 +177,9 @@ class Experiment:
         lim = sc.robot.torque_limits
         if lim == "model":
             ctrl.use_model_torque_limits()
-        elif lim != "none":
+        elif lim == "none":
+            ctrl.set_torque_limits(np.full(self.robot.na, np.inf))
+        else:
             try:
                 ctrl.set_torque_limits(lim)
             except ValueError as e:

@@ -169,10 +169,10 @@ ROBOT = _keys(
     Key("inertia_scale", "number", 1.0, doc="controller-side model error: the controller's masses, link inertias "
         "and rotor armature times this (the plant keeps the file's)", positive=True),
     # issue 10: the controller's torque limits (the plant's actuators: a torque_limit fault)
-    Key("torque_limits", "limits", "none", "N m", "the controller's |tau| limits, applied with priority (posture, "
-        "then tasks, then contacts scaled; Controller.set_torque_limits): \"none\", \"model\" (the robot file's "
-        "actuatorfrcrange / URDF effort, Controller.use_model_torque_limits; the shipped PUMA560 has none), or "
-        "one value per actuated joint (> 0)"),
+    Key("torque_limits", "limits", "model", "N m", "the controller's |tau| limits, applied with priority (posture, "
+        "then tasks, then contacts scaled; Controller.set_torque_limits): \"model\" (the controller's default: the "
+        "robot file's actuatorfrcrange / URDF effort, Controller.use_model_torque_limits; the shipped PUMA560 has "
+        "none), \"none\" (no limits) or one value per actuated joint (> 0)"),
 )
 TIMING = _keys(
     Key("physics_dt", "number", 0.0005, "s", "MuJoCo time step", positive=True),
