@@ -118,6 +118,22 @@ def test_single_spike_rejected(design, when):
     assert errs[True] < 3.0 and errs[False] > 20.0
 
 
+@pytest.mark.parametrize("variance,first_gated", [("differences", 7), ("readings", 5)])
+def test_gate_starts_when_five_samples_entered_the_window(design, variance, first_gated):
+    """The gate (kAobGateWarmup = 5) starts once five samples entered the variance window after
+    a reset: with the second-difference R the first two readings give none, so the 8th reading
+    (index 7) is the first gated; with the readings' variance the 6th (index 5). A 1000 N spike
+    one reading earlier is used (not flagged), at the first gated reading it is flagged."""
+    n = 300
+    for k, flagged in ((first_gated - 1, False), (first_gated, True)):
+        y_noise = noise(n, 11)
+        y_noise[k] = 1000.0
+        c = make_aob(design, R_init=NOISE, variance=variance)
+        r = run(c, np.full(n, 10.0), noise=y_noise, f0=10.0)
+        assert (r["faults"][k] == SensorFault.INNOVATION) == flagged, (variance, k)
+        assert np.count_nonzero(r["faults"][:k]) == 0
+
+
 def test_genuine_force_jump_still_settles(design):
     """A real 20 N jump of the force (contact made, the environment moved): the first
     gate_accept = 3 readings fail the gate, the third is accepted with them in the window (the

@@ -97,7 +97,8 @@ struct AobParams {
 
 /// Longest run of gate rejections before a re-initialisation (fixed storage).
 constexpr int kAobMaxGateAccept = 16;
-/// The innovation gate starts once this many readings entered the window after a reset:
+/// The innovation gate starts once this many samples entered the variance window after a
+/// reset (second differences: the 8th reading; the readings' variance: the 6th):
 /// right after it the observer's covariance is the design's Q, not knowledge of the force's
 /// rate (a contact that starts loading, e.g. a preloaded spring mount settling, would be
 /// rejected as implausible).
