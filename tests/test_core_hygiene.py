@@ -82,6 +82,23 @@ def test_update_into_checks_its_output_first():
         c.update_into(Q0, np.zeros(6), fm, fd, np.zeros(5))
 
 
+def test_per_cycle_inputs_refuse_lists_and_convert_other_dtypes():
+    """README: the per-cycle methods take numpy arrays and refuse lists; a float32 array is
+    converted (the same torque as with float64, Q0 being exact in float32)."""
+    def ctrl():
+        c = mc.Controller(ROBOT)
+        c.add_point_contact("table", "link6", [0.1, 0, 0.165], [0, 0, -1])
+        c.set_force_controller("table", 0, aob())
+        return c
+    q = Q0.astype(np.float32).astype(np.float64)
+    with pytest.raises(TypeError):
+        ctrl().update(list(q), np.zeros(6), np.array([4.0]), np.array([10.0]))
+    c64, c32 = ctrl(), ctrl()
+    c64.update(q, np.zeros(6), np.array([4.0]), np.array([10.0]))
+    c32.update(q.astype(np.float32), np.zeros(6, np.float32), np.array([4.0], np.float32), np.array([10.0]))
+    np.testing.assert_array_equal(c32.tau, c64.tau)
+
+
 def test_absurd_speeds_are_clamped_and_flagged():
     """|q_dot| beyond its bound (twice the file's velocity limit, or max_joint_speed = 100
     rad/s where the file has none): INPUT_OUT_OF_RANGE, and the cycle runs on the clamped
