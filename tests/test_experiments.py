@@ -32,17 +32,28 @@ def _no_roughness(d, noise=False):
 
 
 def _assert_exact_steps(steps):
+    """README: with the exact model every step settles in 0.23 s (measured 0.232-0.236 s: the
+    2 % band of the 50 ms smoothed force), no overshoot, inside the strict 2 % band."""
     for s in steps:
         assert s["band_pct"] == pytest.approx(2.0), s  # no noise: no ripple, the strict 2 % band
-        assert s["settling_time"] is not None and abs(s["settling_time"] - 0.23) <= 0.2 * 0.23, s
-        assert s["overshoot_pct"] < 5.0
-        assert abs(s["ss_error_true"]) < 0.1
+        assert s["settling_time"] is not None and abs(s["settling_time"] - 0.234) <= 0.004, s
+        assert s["overshoot_pct"] < 0.1
+        assert abs(s["ss_error_true"]) < 0.01
 
 
 def test_exact_model_steps_settle_in_designed_time_4_1():
-    # two steps of the table's square (period 4 s)
-    m = compute_metrics(run_scenario(_scenario("paper_4_1", exact=True), duration=5.5).log)
+    """Two steps of the table's square (period 4 s) and two of the board's (its square moved
+    to 1 s, the table holding its 10 N)."""
+    sc = _scenario("paper_4_1", exact=True)
+    m = compute_metrics(run_scenario(sc, duration=5.5).log)
     steps = [s for s in m["contacts"]["table"]["steps"] if s["t"] >= 1.0]
+    assert len(steps) >= 2
+    _assert_exact_steps(steps)
+    cmd = {c.name: c.command for c in sc.contacts}
+    cmd["table"].start = cmd["table"].stop = 100.0
+    cmd["board"].start, cmd["board"].stop = 1.0, 9.0
+    m = compute_metrics(run_scenario(sc, duration=4.5).log)
+    steps = [s for s in m["contacts"]["board"]["steps"] if s["t"] >= 1.0]
     assert len(steps) >= 2
     _assert_exact_steps(steps)
 
