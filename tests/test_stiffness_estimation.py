@@ -59,10 +59,10 @@ def test_settling_over_the_stiffness_range(design):
         off, _, _ = _runs(design, ratio, False)
         table[ratio] = (_settling(on.mean(axis=0)), _settling(off.mean(axis=0)))
         print(ratio, table[ratio], np.median(ks))
-        assert max(table[ratio][0]) <= 0.30, (ratio, table[ratio][0])
+        assert max(table[ratio][0]) <= 0.26, (ratio, table[ratio][0])  # README 0.23-0.25 (the goal: 0.30)
         assert np.median(ks) == pytest.approx(ratio * KS, rel=0.05)
     assert min(table[2.0][1]) > 0.30
-    assert all(math.isnan(t) for t in table[4.0][1])
+    assert all(math.isnan(t) for t in table[3.0][1]) and all(math.isnan(t) for t in table[4.0][1])
     assert all(math.isinf(t) for t in table[0.25][1])
 
 
