@@ -60,6 +60,33 @@ def test_online_r_does_not_slow_the_noisy_step(design, q_p):
     assert peak < 1.2
 
 
+def test_readings_variance_is_raised_by_the_step_and_slows_it(design):
+    """README: with the paper's windowed variance of the readings a 10 N step raises R (to
+    ~8 N^2: median peak 7.7 N^2 over 20 runs) and slows the nominal step (true stiffness = model;
+    mean force of 100 runs) to 0.33 s; the second-difference R stays near 0.6 N^2 (peak < 1.3)
+    and keeps 0.25 s, as with the fixed true R."""
+    fd = np.r_[np.full(100, 5.0), np.full(600, 15.0)]
+    t, peak = {}, {}
+    for var in ("differences", "readings"):
+        fs, pk = [], []
+        for seed in range(100):
+            c = make_aob(design, R_init=NOISE, variance=var)
+            y_noise = np.random.default_rng(seed).normal(0.0, math.sqrt(NOISE), fd.size)
+            fs.append(simulate_discrete_plant(c, KS, H, H, fd, noise=y_noise, f0=5.0)["f"][100:])
+        t[var] = mean_step_settling(np.mean(fs, axis=0), 5.0, 15.0, H)
+        for seed in range(20):  # R's peak after the step (the same loop, stepped here to read R)
+            c = make_aob(design, R_init=NOISE, variance=var)
+            rng, x, p = np.random.default_rng(seed), np.array([5.0, 0.0, 0.0]), 0.0
+            for k in range(700):
+                u = c.update(x[0] + rng.normal(0.0, math.sqrt(NOISE)), 5.0 if k < 100 else 15.0, x[1] / KS)
+                x = design.Phi_d @ x + design.Gam_d * u
+                p = max(p, c.R) if k >= 100 else p
+            pk.append(p)
+        peak[var] = float(np.median(pk))
+    assert t["differences"] == pytest.approx(0.25, abs=0.006) and t["readings"] == pytest.approx(0.33, abs=0.01), t
+    assert peak["differences"] < 1.3 and 6.0 < peak["readings"] < 9.5, peak
+
+
 def test_online_r_tracks_a_true_noise_change(design):
     """0.6 -> 100 N^2 (the paper's static and sliding variances) at rest, on the closed loop:
     R's median 0.5-0.7 before (measured 0.58), 70-130 one window after (85, never below 47)."""
