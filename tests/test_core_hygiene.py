@@ -1,6 +1,8 @@
 """API hygiene (issue 10, item 4): unset task references hold the current value, one force
 controller per row, update_into checks its output before touching any state, absurd but
 finite inputs are flagged and clamped, not obeyed."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -116,6 +118,27 @@ def test_absurd_speeds_are_clamped_and_flagged():
     assert sa & mc.Status.INPUT_OUT_OF_RANGE and not sb & mc.Status.INPUT_OUT_OF_RANGE
     np.testing.assert_array_equal(a.tau, b.tau)
     assert not ctrl().update(Q0, np.full(6, 99.0), fm, fd) & mc.Status.INPUT_OUT_OF_RANGE
+
+
+def test_speed_bound_is_twice_the_files_velocity_limit():
+    """A URDF with <limit velocity> (the UR5 of the benchmark, 3.15 / 3.2 rad/s): |q_dot_i| up
+    to twice it is obeyed, beyond it INPUT_OUT_OF_RANGE and the cycle runs on the clamped value."""
+    robot = mc.load_robot(str(Path(__file__).parents[1] / "bench" / "models" / "ur5.urdf"))
+    lim = np.asarray(robot.velocity_limit)
+    assert np.all(np.isfinite(lim))
+
+    def ctrl():
+        c = mc.Controller(robot)
+        c.add_point_contact("tip", "wrist_3_link", [0, 0.1, 0], [0, 0, -1])
+        c.set_force_controller("tip", 0, aob())
+        return c
+    q, fm, fd = np.array([0.1, -1.2, 1.4, -1.7, -1.5, 0.2]), np.array([4.0]), np.array([10.0])
+    assert not ctrl().update(q, 1.99 * lim, fm, fd) & mc.Status.INPUT_OUT_OF_RANGE
+    v = 3.0 * lim * np.array([1, -1, 0, 0, 0, 0])
+    a, b = ctrl(), ctrl()
+    sa, sb = a.update(q, v, fm, fd), b.update(q, np.clip(v, -2 * lim, 2 * lim), fm, fd)
+    assert sa & mc.Status.INPUT_OUT_OF_RANGE and not sb & mc.Status.INPUT_OUT_OF_RANGE
+    np.testing.assert_array_equal(a.tau, b.tau)
 
 
 def test_absurd_force_commands_are_clamped_and_flagged():

@@ -65,3 +65,24 @@ def test_safe_stop_on_a_floating_base_keeps_the_soles_still():
     st = g1ref.state(q, np.zeros(robot.nv))
     vd, fs = g1ref.kkt(st, gamma_of(robot, ctrl.tau), np.zeros(3))  # the hands no longer pushed
     np.testing.assert_allclose(vd, 0.0, atol=1e-8)  # gravity held through the soles
+
+
+def test_safe_stop_after_sensor_fault_cycles_in_a_row():
+    """A force controller reporting a sensor fault (here: no reading, NaN) for
+    sensor_fault_cycles = 50 cycles in a row: SENSOR_FAULT on each, SAFE_STOP from the 50th
+    (reason "sensor_fault"), latched; 49 in a row and a good reading restart the count."""
+    _, c, _ = puma()
+    v, fd, good, bad = np.zeros(6), np.array([10.0]), np.array([9.0]), np.array([np.nan])
+    for k in range(20):
+        c.update(Q0, v, good + 0.1 * np.sin(k), fd)
+    for _ in range(49):
+        s = c.update(Q0, v, bad, fd)
+        assert s & mc.Status.SENSOR_FAULT and not s & mc.Status.SAFE_STOP
+    for k in range(5):
+        s = c.update(Q0, v, good + 0.1 * np.sin(k), fd)
+    assert not s & mc.Status.SAFE_STOP
+    for k in range(50):
+        s = c.update(Q0, v, bad, fd)
+        assert bool(s & mc.Status.SAFE_STOP) == (k == 49), k
+    assert c.safe_stop_reason == ["sensor_fault"]
+    assert c.update(Q0, v, good, fd) & mc.Status.SAFE_STOP  # latched
