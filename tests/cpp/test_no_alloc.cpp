@@ -80,6 +80,25 @@ int main() {
     q(1) = keep;
   });
 
+  // wrong sizes (the C++ API: Python checks them before): never a throw, kBadSize, tau = 0
+  counted("PUMA560: wrong-size q / q_dot / f (kBadSize, no throw)", 300, [&](long k) {
+    Controller& c = *a.ctrl;
+    const int m = c.contactRows();
+    std::uint32_t s = 0;
+    try {
+      if (k % 3 == 0) s = c.update(a.q[0].head(5), a.v[0], a.f_measured.head(m), a.f_desired.head(m));
+      if (k % 3 == 1) s = c.update(a.q[0], a.v[0].head(4), a.f_measured.head(m), a.f_desired.head(m));
+      if (k % 3 == 2) s = c.update(a.q[0], a.v[0], a.f_measured.head(m - 1), a.f_desired.head(m));
+    } catch (...) {
+      std::printf("update threw on a wrong size\n");
+      ++failures;
+    }
+    if (!(s & kBadSize) || c.data().tau.cwiseAbs().maxCoeff() != 0.0) {
+      std::printf("wrong size (case %ld): status %u, |tau| %g\n", k % 3, s, c.data().tau.cwiseAbs().maxCoeff());
+      ++failures;
+    }
+  });
+
   counted("humanoid31: states, head contact off/on", 2000, [&](long k) {
     Controller& c = *b.ctrl;
     if (k % 100 == 30) c.setContactActive(head, false);
