@@ -67,7 +67,7 @@ def test_without_the_protections_the_retracting_table_commands_huge_torques(camp
               "contacts.*.loss_fraction"):
         c.base.pop(k)
     run, sc = _run(c, "table_retracts_20mm")
-    assert sc.robot.torque_limits == "none" and not any(x.lifecycle for x in sc.contacts)
+    assert sc.robot.torque_limits == "model" and not any(x.lifecycle for x in sc.contacts)  # the PUMA file: none
     row = run_one(c, run)
     assert row["max_tau"] > 3 * max(campaign.report["tau_limit"]) and row["ok_beyond_limits"] > 0  # 213 N m, 89 cycles
     assert row["recovered"] == 0.0
