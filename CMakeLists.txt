@@ -75,6 +75,7 @@ add_library(multicontact STATIC
   cpp/src/contact_lifecycle.cpp
   cpp/src/joint_friction.cpp
   cpp/src/friction_extraction.cpp
+  cpp/src/tangential_friction.cpp
   ${MULTICONTACT_FORCE_SOURCES}
 )
 add_library(multicontact::multicontact ALIAS multicontact)

@@ -708,6 +708,26 @@ void bind_core(nb::module_& m) {
       .def_prop_ro("joint_friction", &Controller::jointFriction)
       .def_prop_ro("friction_torque", [](const Controller& c) { return c.data().tau_friction; },
                    "the compensation added to tau in the last cycle (n_a)")
+      // --- tangential friction compensation (tangential_friction.hpp) ---
+      .def("set_tangential_friction", &Controller::setTangentialFriction, "friction"_a,
+           "compensate the contacts' tangential friction with J_p^T f_t (a TangentialFrictionModel)")
+      .def("clear_tangential_friction", &Controller::clearTangentialFriction)
+      .def_prop_ro("tangential_friction_on", &Controller::tangentialFrictionOn)
+      .def_prop_ro("tangential_friction", &Controller::tangentialFriction)
+      .def("set_tangential_force", [](Controller& c, const std::string& n, const Vector3d& f) {
+        c.setTangentialForce(c.contactIndex(n), f); }, "contact"_a, "f_t"_a,
+           "per cycle: the contact's measured tangential force (world, the force the robot applies, as f_c)")
+      .def("tangential_state", [](const Controller& c, const std::string& n) {
+        const TangentialFrictionState& t = c.tangentialState(c.contactIndex(n));
+        nb::dict d;
+        d["measured"] = Vector3d(t.measured);
+        d["mu"] = t.mu.mu;
+        d["samples"] = t.mu.samples;
+        d["applied"] = Vector3d(t.applied);
+        return d;
+      }, "contact"_a, "the input, the friction coefficient estimate (mu, samples) and the f_t compensated last cycle")
+      .def_prop_ro("tangential_torque", [](const Controller& c) { return c.data().tau_tangential; },
+                   "the tangential friction compensation J_p^T f_t added to tau in the last cycle (n_a)")
       .def("use_model_torque_limits", &Controller::useModelTorqueLimits,
            "Limit |tau| by the robot file's effort limits (MJCF actuatorfrcrange, URDF effort; inf where none).")
       .def_prop_ro("torque_limits", [](const Controller& c) { return c.torqueLimits(); })

@@ -3,14 +3,18 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/eigen/dense.h>
 
+#include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 
 #include "multicontact/friction_extraction.hpp"
 #include "multicontact/joint_friction.hpp"
+#include "multicontact/tangential_friction.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
 using multicontact::JointFrictionModel;
+using multicontact::TangentialFrictionModel;
+using multicontact::TangentialSource;
 
 void bind_friction(nb::module_& m) {
   nb::class_<JointFrictionModel>(m, "JointFrictionModel",
@@ -43,6 +47,37 @@ void bind_friction(nb::module_& m) {
            },
            "qdot"_a, "qddot_cmd"_a, "the compensation torque for the actuated joints' velocities and commanded "
            "accelerations");
+
+  nb::class_<TangentialFrictionModel>(m, "TangentialFrictionModel",
+                                      "Tangential friction compensation J_p^T f_t per contact: f_t measured (the "
+                                      "sensor's extraction) or mu_hat f_n along the slip (tangential_friction.hpp).")
+      .def("__init__",
+           [](TangentialFrictionModel* self, const std::string& source, double fraction, double max_force, double v_s,
+              double alpha, double min_normal_force) {
+             TangentialFrictionModel f;
+             if (source == "measured")
+               f.source = TangentialSource::Measured;
+             else if (source == "model")
+               f.source = TangentialSource::Model;
+             else
+               throw std::invalid_argument("tangential friction: source must be 'measured' or 'model', got '" + source +
+                                           "'");
+             f.fraction = fraction, f.max_force = max_force, f.v_s = v_s, f.alpha = alpha;
+             f.min_normal_force = min_normal_force;
+             multicontact::validateTangentialFriction(f);
+             new (self) TangentialFrictionModel(f);
+           },
+           "source"_a = "measured", "fraction"_a = TangentialFrictionModel().fraction,
+           "max_force"_a = TangentialFrictionModel().max_force, "v_s"_a = TangentialFrictionModel().v_s,
+           "alpha"_a = TangentialFrictionModel().alpha,
+           "min_normal_force"_a = TangentialFrictionModel().min_normal_force)
+      .def_prop_ro("source", [](const TangentialFrictionModel& f) {
+        return std::string(f.source == TangentialSource::Model ? "model" : "measured"); })
+      .def_prop_ro("fraction", [](const TangentialFrictionModel& f) { return f.fraction; })
+      .def_prop_ro("max_force", [](const TangentialFrictionModel& f) { return f.max_force; })
+      .def_prop_ro("v_s", [](const TangentialFrictionModel& f) { return f.v_s; })
+      .def_prop_ro("alpha", [](const TangentialFrictionModel& f) { return f.alpha; })
+      .def_prop_ro("min_normal_force", [](const TangentialFrictionModel& f) { return f.min_normal_force; });
 
   m.attr("MAX_CONTACTS_PER_SENSOR") = multicontact::kMaxContactsPerSensor;
   m.def("extract_contact_forces",

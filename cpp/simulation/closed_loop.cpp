@@ -281,6 +281,12 @@ bool ClosedLoop::cycle(long k, Outcome& out) {
     double *tg = f_tangential_.row(k), *tt = f_tangential_true_.row(k);
     const double *stg = s.fTangential(), *stt = s.fTangentialTrue();
     for (int j = 0; j < 3 * m_; ++j) tg[j] = stg[j], tt[j] = stt[j];
+    // the tangential friction compensation's input: the sensing path's f_tangential, for the
+    // contacts whose sensor splits its wrench (the others have none and are not compensated)
+    if (ctrl_.tangentialFrictionOn())
+      for (int i = 0; i < m_; ++i)
+        if (s.extracts(i))
+          ctrl_.setTangentialForce(contact_index_[i], Vector3d(stg[3 * i], stg[3 * i + 1], stg[3 * i + 2]));
   }
   const double *sfm = s.fMeasured(), *sft = s.fTrue(), *ssl = s.slipSpeed(), *ssv = s.sensingVariance(),
                *ssp = s.surfacePos();

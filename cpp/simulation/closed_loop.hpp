@@ -4,6 +4,8 @@
 //   sensing.read(k)                          (sensors, noise, geometry, ground truth)
 //   every contact's estimated point / normal -> the controller
 //   motion-task references, when they change  (sampled up front by the Python side)
+//   the tangential friction compensation on: f_tangential of the contacts on extraction sensors
+//            -> the controller
 //   Controller::update(q, qd, f_measured, f_desired[k]) -> tau (logged with everything else)
 //   divergence check: tau, q and qd finite
 //   plant.step(tau)                          (delay, ZOH, mj_step2 + mj_step..., mj_forward)

@@ -100,6 +100,8 @@ class Sensing {
   /// per contact (nc x 3, world): the tangential force the sensor's wrench gives (extraction
   /// sensors; NaN for the others) and MuJoCo's (ground truth), across the estimated normal
   double* fTangential() { return f_tangential_.data(); }
+  /// Whether contact i's sensor splits its wrench (extraction): fTangential is measured for it.
+  bool extracts(int i) const { return spec_.sensors[spec_.contacts[i].sensor].extract; }
   double* fTangentialTrue() { return f_tangential_true_.data(); }
 
  private:

@@ -109,8 +109,12 @@ ControllerData::ControllerData(const ControllerModel& model)
       friction_acc(VectorXd::Zero(model.robot->nv())),
       friction_v(VectorXd::Zero(model.robot->na())),
       friction_a(VectorXd::Zero(model.robot->na())),
-      friction_llt(model.robot->nv()) {
+      friction_llt(model.robot->nv()),
+      tangential(model.contacts.size()),
+      tau_tangential(VectorXd::Zero(model.robot->na())),
+      tangential_row(Eigen::RowVectorXd::Zero(model.robot->nv())) {
   contacts.reserve(model.options.max_contact_rows);
+  tangential.reserve(model.options.max_contact_rows);
   for (const auto& c : model.contacts) contacts.emplace_back(c);
   for (const auto& t : model.tasks) references.push_back(zeroReference(t));
 }
@@ -430,6 +434,34 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
       d.tau += d.tau_friction;
     }
   }
+  // Tangential friction compensation (tangential_friction.hpp): tau_t = sum J_p^T f_t over the
+  // contacts in the contact space, f_t the force the robot applies (as f_c), so that the
+  // friction's J_p^T f_t leaves the joint dynamics (contact and null space alike). A
+  // compensation term (tau_0 of the limits), off in the safe stop.
+  d.tau_tangential.setZero();
+  if (model.tangential_friction_on && !safe && d.tau.allFinite()) {
+    const auto& act = robot.actuatedDofs();
+    Vector3d p, vel, acc;
+    int row = 0;
+    for (size_t ci = 0; ci < model.contacts.size(); ++ci) {
+      const Contact& c = model.contacts[ci];
+      const ContactState& st = d.contacts[ci];
+      TangentialFrictionState& ts = d.tangential[ci];
+      ts.applied.setZero();
+      if (!inContactSpace(c, st)) continue;
+      const double f_n = cs.f_hat(row);  // the normal row comes first
+      row += c.rows();
+      pointState(robot, rd, c.link, st.point, p, vel, acc);
+      if (!tangentialFrictionForce(model.tangential_friction, ts, st.normal, vel, f_n, ts.applied))
+        d.status |= kInputOutOfRange;
+      if (ts.applied.isZero(0.0)) continue;
+      pointRow(robot, rd, c.link, p, ts.applied, d.tangential_row);  // f_t^T J_p
+      for (size_t a = 0; a < act.size(); ++a) d.tau_tangential(a) += d.tangential_row(act[a]);
+    }
+    d.tau += d.tau_tangential;
+  } else {
+    for (auto& ts : d.tangential) ts.applied.setZero();
+  }
   d.scaling = TorqueScaling{};
   if (!withinLimits(d.tau, model.torque_limit)) applyTorqueLimits(model, d);
   if (safe) d.status |= kSafeStop;
@@ -652,6 +684,7 @@ ContactHandle Controller::addContact(const std::string& name, ContactType type, 
     throw;
   }
   data_.contacts.emplace_back(model_.contacts.back());
+  data_.tangential.emplace_back();
   ++next_id_;
   return ContactHandle{model_.contacts.back().id};
 }
@@ -660,6 +693,7 @@ void Controller::removeContact(const std::string& name) {
   const int i = contactIndex(name);
   model_.contacts.erase(model_.contacts.begin() + i);
   data_.contacts.erase(data_.contacts.begin() + i);
+  data_.tangential.erase(data_.tangential.begin() + i);
 }
 
 void Controller::setContactActive(const std::string& name, bool active) {
@@ -810,6 +844,29 @@ void Controller::setJointFriction(const JointFrictionModel& friction) {
   validateJointFriction(friction, model_.robot->na());
   model_.joint_friction = friction;
   model_.joint_friction_on = true;
+}
+
+void Controller::setTangentialFriction(const TangentialFrictionModel& friction) {
+  if (model_.robot->floatingBase())
+    throw std::invalid_argument("tangential friction compensation: a floating-base robot is not supported (J_p^T "
+                                "f_t on the base is not actuated)");
+  validateTangentialFriction(friction);
+  model_.tangential_friction = friction;
+  model_.tangential_friction_on = true;
+  for (auto& ts : data_.tangential) ts.mu = FrictionCoefficientEstimate{};  // a new model: a new estimate
+}
+
+void Controller::setTangentialForce(int index, const Vector3d& f_t) {
+  if (index < 0 || index >= static_cast<int>(model_.contacts.size()))
+    throw std::invalid_argument("contact index " + std::to_string(index) + " out of range");
+  data_.tangential[index].measured = f_t;
+  data_.tangential[index].given = true;
+}
+
+const TangentialFrictionState& Controller::tangentialState(int index) const {
+  if (index < 0 || index >= static_cast<int>(model_.contacts.size()))
+    throw std::invalid_argument("contact index " + std::to_string(index) + " out of range");
+  return data_.tangential[index];
 }
 
 void Controller::useModelTorqueLimits() { model_.torque_limit = modelTorqueLimits(*model_.robot); }

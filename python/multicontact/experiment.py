@@ -145,6 +145,7 @@ class Experiment:
             self.fcs.append(fc)
         self._apply_safety()
         self.friction_estimate = self._compensate_joint_friction()
+        self._compensate_tangential_friction()
         q0, _ = self.plant.controller_state()  # Pinocchio's coordinates (a free flyer: [p, qx qy qz qw, joints])
         self._add_supports(q0)
         self.task_x0, self.task_rows, self._task_geo = {}, [], {}
@@ -359,6 +360,24 @@ class Experiment:
         except ValueError as e:
             raise ScenarioError(sc.path, "compensation.joint_friction", str(e)) from None
         return est
+
+    def _compensate_tangential_friction(self):
+        """[compensation] tangential_friction: J_p^T f_t at the contacts whose sensor extracts the
+        tangential force (the closed loop feeds it every cycle)."""
+        sc = self.sc
+        cp = sc.compensation
+        if cp.tangential_friction == "off":
+            return
+        if not any(sc.sensors[c.sensor].contact_forces == "extraction" for c in sc.contacts):
+            raise ScenarioError(sc.path, "compensation.tangential_friction",
+                                "needs a measured tangential force: no contact's sensor has "
+                                "contact_forces = \"extraction\"")
+        kw = {k: getattr(cp, f"tangential_friction_{k}") for k in ("fraction", "v_s")
+              if getattr(cp, f"tangential_friction_{k}") is not None}
+        try:
+            self.ctrl.set_tangential_friction(mc._core.TangentialFrictionModel(source=cp.tangential_friction, **kw))
+        except ValueError as e:
+            raise ScenarioError(sc.path, "compensation.tangential_friction", str(e)) from None
 
     def run(self, progress: bool = False) -> RunResult:
         """Run the closed loop (:meth:`closed_loop`) in C++, in chunks with the GIL released and

@@ -410,6 +410,14 @@ COMPENSATION = _keys(
         "blend", positive=True),
     Key("joint_friction_a_s", "number", None, "rad/s^2", "acceleration scale of the at-rest direction "
         "(the commanded acceleration)", positive=True),
+    Key("tangential_friction", "choice", "off", choices=("off", "measured", "model"),
+        doc="tangential (surface) friction compensation J_p^T f_t at the contacts whose sensor splits its wrench "
+        "(contact_forces = \"extraction\"; tangential_friction.hpp): measured = the extracted f_t, model = "
+        "mu_hat f_n along the slip, mu_hat estimated on line from the extracted f_t while sliding"),
+    Key("tangential_friction_fraction", "number", None, "", "compensated fraction of the tangential force, "
+        "in [0, 1]", nonneg=True),
+    Key("tangential_friction_v_s", "number", None, "m/s", "model: slip speed scale of the direction's switch "
+        "(and the estimator's least sliding speed)", positive=True),
 )
 
 #: (table name in the file, keys, how it appears: table / named tables / array of tables)
@@ -625,9 +633,10 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
     if sc.force_controller is not None:  # the scene's one switch
         for c in sc.contacts:
             c.controller = sc.force_controller
-    if sc.compensation.joint_friction_fraction is not None and sc.compensation.joint_friction_fraction > 1.0:
-        raise ScenarioError(f, "compensation.joint_friction_fraction",
-                            f"must be in [0, 1], got {sc.compensation.joint_friction_fraction:g}")
+    for k in ("joint_friction_fraction", "tangential_friction_fraction"):
+        v = getattr(sc.compensation, k)
+        if v is not None and v > 1.0:
+            raise ScenarioError(f, f"compensation.{k}", f"must be in [0, 1], got {v:g}")
     for i, raw in enumerate(data.get("faults", [])):  # kind-specific keys: only those the file gives
         kind = raw.get("kind")
         for k in raw:

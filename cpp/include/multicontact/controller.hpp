@@ -49,6 +49,7 @@
 #include "multicontact/null_space_motion.hpp"
 #include "multicontact/status.hpp"
 #include "multicontact/supports.hpp"
+#include "multicontact/tangential_friction.hpp"
 #include "multicontact/torque_limits.hpp"
 
 namespace multicontact {
@@ -107,6 +108,10 @@ struct ControllerModel {
   /// compensation term (like h, never scaled by the limits), off in the safe stop.
   bool joint_friction_on = false;
   JointFrictionModel joint_friction;
+  /// Tangential friction compensation (tangential_friction.hpp; off by default): J_p^T f_t
+  /// per contact in the contact space, a compensation term like joint_friction.
+  bool tangential_friction_on = false;
+  TangentialFrictionModel tangential_friction;
 
   int contactRows() const { return activeRows(contacts); }
   int supportRows() const { return activeSupportRows(supports); }
@@ -143,6 +148,10 @@ struct ControllerData {
   VectorXd friction_acc;                ///< nv: q_ddot_cmd = A^-1 (Gamma - h - J_c^T f_c_hat)
   VectorXd friction_v, friction_a;      ///< n_a scratch
   Eigen::LLT<MatrixXd> friction_llt;    ///< A's factor (sized once)
+  // --- tangential friction compensation ---
+  std::vector<TangentialFrictionState> tangential;  ///< one per model contact: input, mu_hat, applied f_t
+  VectorXd tau_tangential;              ///< n_a: the compensation J_p^T f_t added this cycle
+  Eigen::RowVectorXd tangential_row;    ///< nv scratch: f_t^T J_p
 };
 
 /// Control law with given f_c^* and f_c_hat, one per row of every active contact (rows out
@@ -284,6 +293,19 @@ class Controller {
   void clearJointFriction() { model_.joint_friction_on = false; }
   bool jointFrictionOn() const { return model_.joint_friction_on; }
   const JointFrictionModel& jointFriction() const { return model_.joint_friction; }
+  /// Tangential friction compensation (tangential_friction.hpp): validated (throws
+  /// std::invalid_argument); a fixed-base robot only (J_p^T f_t on the base is not actuated).
+  void setTangentialFriction(const TangentialFrictionModel& friction);
+  void clearTangentialFriction() { model_.tangential_friction_on = false; }
+  bool tangentialFrictionOn() const { return model_.tangential_friction_on; }
+  const TangentialFrictionModel& tangentialFriction() const { return model_.tangential_friction; }
+  /// Per cycle, before update: a contact's measured tangential force (world, the force the
+  /// robot applies to the environment, as f_c; friction_extraction.hpp). Kept until set again;
+  /// checked in the cycle (not finite or beyond max_force: not obeyed, kInputOutOfRange).
+  /// Allocation-free; throws only on a bad index, as setContactGeometry.
+  void setTangentialForce(int index, const Vector3d& f_t);
+  /// A contact's tangential state: the input, the coefficient estimate, the f_t compensated.
+  const TangentialFrictionState& tangentialState(int index) const;
   /// Enter the safe stop (latched): gravity held, damping only, within the limits.
   void requestSafeStop();
   /// Leave it: every force controller is reset with its next reading.
