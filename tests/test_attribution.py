@@ -60,3 +60,20 @@ def test_variants_are_pure_and_user_errors_exit_2(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr and "not found" in r.stderr
     r = _cli("attribute", "--duration", "-1")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+def test_tangential_compensation_row_switches_it_off_or_is_skipped():
+    import tomllib
+    from multicontact.attribution import Skip, _no_tangential_compensation
+    d = tomllib.loads((ROOT / "python/multicontact/scenarios/paper_4_2_moving.toml").read_text())
+    labels = [label for label, _ in VARIANTS]
+    assert "no tangential friction compensation" in labels
+    try:
+        _no_tangential_compensation(variant_dict(d, None))
+        raise AssertionError("the shipped scenario does not compensate: the row must be skipped")
+    except Skip as e:
+        assert "tangential_friction" in str(e)
+    d["compensation"] = {"tangential_friction": "measured"}
+    off = variant_dict(d, _no_tangential_compensation)
+    assert off["compensation"]["tangential_friction"] == "off"
+    assert d["compensation"]["tangential_friction"] == "measured"

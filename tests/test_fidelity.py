@@ -26,3 +26,17 @@ def test_goals_are_judged_as_the_issue_states():
     assert len(goals_met("paper_4_2_static", bad)) == 2
     assert goals_met("paper_4_1", {"steps": 8, "settled": 7, "median": 0.3, "ss_error": 0.0, "coupling": 0.0,
                                    "rms_moving": 0.9})[0].startswith("RMS while moving")
+
+
+def test_tangential_compensation_variant_steadies_the_null_space_motion():
+    """4.1's wrist-x sinusoid slides both tips over a 0.3 friction surface: compensating the extracted
+    tangential force (J_p^T f_t) cuts the wrist-x task's tracking error while it moves (the null-space
+    dynamics the friction disturbs; README "Fidelity")."""
+    labels = [v[0] for v in VARIANTS]
+    i = labels.index("+ tangential friction compensation")
+    assert labels[i - 1] == "+ friction extraction"
+    res = fidelity(experiments=("paper_4_1",), variants=VARIANTS[i - 1:i + 1])
+    ext, tan = res["rows"]
+    assert ext["status"] == tan["status"] == "ok"
+    assert tan["task_rms"] < 0.5 * ext["task_rms"], (ext["task_rms"], tan["task_rms"])
+    assert "point task RMS [mm]" in markdown(res)

@@ -31,6 +31,8 @@ q_p = 10             ``contacts[*].observer_q = [1e-3, 1e-12, 1e-12, 10]`` (acti
                      weight 10x the default ``force_control.DEFAULT_Q``)
 no friction comp.    ``compensation.joint_friction = "off"`` (skipped when the scenario does not
                      compensate: the controller's identified joint friction compensation)
+no tangential comp.  ``compensation.tangential_friction = "off"`` (skipped when the scenario does not
+                     compensate: J_p^T f_t of the extracted tangential force, tangential_friction.hpp)
 R of the readings    ``contacts[*].variance_estimate = "readings"`` where it is "online": the
                      paper's windowed sample variance of the readings instead of the second
                      differences (which a commanded step does not raise)
@@ -112,6 +114,14 @@ def _no_friction_compensation(d):
     comp["joint_friction"] = "off"
 
 
+def _no_tangential_compensation(d):
+    comp = d.get("compensation", {})
+    if comp.get("tangential_friction", "off") == "off":
+        raise Skip("the scenario does not compensate tangential friction ([compensation] tangential_friction = "
+                   "\"off\")")
+    comp["tangential_friction"] = "off"
+
+
 def _paper_variance(d):
     for c in d.get("contacts", []):
         if c.get("variance_estimate", "online") == "online":
@@ -155,6 +165,7 @@ VARIANTS = [
     ("fixed R = noise variance", _fixed_R),
     ("q_p = 10", _large_qp),
     ("no joint friction compensation", _no_friction_compensation),
+    ("no tangential friction compensation", _no_tangential_compensation),
     ("R = windowed variance of the readings", _paper_variance),
     ("no stiffness estimation", _no_stiffness_estimation),
     ("default observer design", _default_observer),

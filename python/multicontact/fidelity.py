@@ -10,14 +10,18 @@ Variants (cumulative; each a change of the scenario's TOML dict, the plant and n
 paper law                        the scenario as shipped
 + joint friction compensation    ``[compensation] joint_friction = "identify"`` (friction_id.py)
 + friction extraction            the wrist sensor's ``contact_forces = "extraction"``
++ tangential friction comp.      ``[compensation] tangential_friction = "measured"``: J_p^T f_t of the
+                                 extracted tangential force in the law (tangential_friction.hpp)
 + stiffness estimation           every contact's ``stiffness_estimation = true``
 ===============================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
 ``settling_time_command``: the true force, 50 ms mean, inside max(2 % of the step, 3 sigma of the
 pre-step ripple), at most 5 % of the step, before the next edge) and their median, the largest
-steady-state error of the true force, the largest coupling peak on the other contacts, and for
-4.1 the force RMS error while the wrist moves; then the goals of the issue, met or missed.
+steady-state error of the true force, the largest coupling peak on the other contacts, for
+4.1 the force RMS error while the wrist moves, and the largest RMS error of the point tasks (while
+moving where the scene moves: the null-space motion, not a goal of the issue); then the goals of
+the issue, met or missed.
 """
 from __future__ import annotations
 
@@ -46,6 +50,10 @@ def _extract(d):
             s["contact_forces"] = "extraction"
 
 
+def _tangential(d):
+    d.setdefault("compensation", {})["tangential_friction"] = "measured"
+
+
 def _stiffness(d):
     for c in d.get("contacts", []):
         c["stiffness_estimation"] = True
@@ -56,7 +64,8 @@ VARIANTS = [
     ("paper law", ()),
     ("+ joint friction compensation", (_compensate,)),
     ("+ friction extraction", (_compensate, _extract)),
-    ("+ stiffness estimation", (_compensate, _extract, _stiffness)),
+    ("+ tangential friction compensation", (_compensate, _extract, _tangential)),
+    ("+ stiffness estimation", (_compensate, _extract, _tangential, _stiffness)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
@@ -66,8 +75,10 @@ GOALS = {"paper_4_2_static": (11, 12, 0.30, 0.25, 1.0, None),
          "paper_4_1": (7, 8, 0.30, None, None, 0.8)}
 
 
-def row(metrics: dict) -> dict:
-    """The issue's numbers from compute_metrics' output."""
+def row(metrics: dict, point_tasks=()) -> dict:
+    """The issue's numbers from compute_metrics' output; and the largest RMS error [m] of the
+    point tasks named in ``point_tasks`` (while moving where the scene moves: the null-space
+    motion that the tangential friction disturbs)."""
     steps = [s for c in metrics["contacts"].values() for s in c["steps"]]
     ts = [s["settling_time_command"] for s in steps if s["settling_time_command"] is not None]
     coupling = [v for s in steps for v in s["coupling_peak"].values()]
@@ -77,7 +88,9 @@ def row(metrics: dict) -> dict:
             "median": float(np.median(ts)) if ts else float("nan"),
             "ss_error": max((abs(s["ss_error_true"]) for s in steps), default=float("nan")),
             "coupling": max(coupling, default=float("nan")),
-            "rms_moving": max(moving, default=float("nan"))}
+            "rms_moving": max(moving, default=float("nan")),
+            "task_rms": max((t["rms_error"] for n, t in metrics.get("tasks", {}).items()
+                             if n.split("[")[0] in point_tasks), default=float("nan"))}
 
 
 def goals_met(name: str, r: dict) -> list[str]:
@@ -113,7 +126,9 @@ def fidelity(experiments=EXPERIMENTS, variants=VARIANTS, duration=None, progress
             t0 = time.perf_counter()
             r = {"experiment": name, "variant": label}
             try:
-                r.update(row(compute_metrics(run_scenario(parse_scenario(d, sc0.path), duration=duration).log)))
+                sc = parse_scenario(d, sc0.path)
+                points = {t.name for t in sc.tasks if t.type == "point"}
+                r.update(row(compute_metrics(run_scenario(sc, duration=duration).log), points))
                 r["status"] = "ok"
             except (SimulationDiverged, InvalidLog) as e:  # a diverged run is a row, not an abort
                 r.update(status="failed", note=str(e))
@@ -126,15 +141,15 @@ def fidelity(experiments=EXPERIMENTS, variants=VARIANTS, duration=None, progress
 
 def markdown(res: dict) -> str:
     lines = ["| experiment | variant | settled to command | median [s] | max ss err [N] | max coupling [N] | "
-             "RMS while moving [N] | goals missed |", "|---|---|---|---|---|---|---|---|"]
+             "RMS while moving [N] | point task RMS [mm] | goals missed |", "|---|---|---|---|---|---|---|---|---|"]
     for r in res["rows"]:
         if r["status"] != "ok":
-            lines.append(f"| {r['experiment']} | {r['variant']} | FAILED: {r['note']} | | | | | |")
+            lines.append(f"| {r['experiment']} | {r['variant']} | FAILED: {r['note']} | | | | | | |")
             continue
         miss = goals_met(r["experiment"], r) if res.get("duration") is None else []
         lines.append(f"| {r['experiment']} | {r['variant']} | {r['settled']} of {r['steps']} | "
                      f"{_f(r['median'], '.2f')} | {_f(r['ss_error'], '.2f')} | {_f(r['coupling'], '.2f')} | "
-                     f"{_f(r['rms_moving'], '.2f')} | {'; '.join(miss) or ('none' if res.get('duration') is None else '-')} |")
+                     f"{_f(r['rms_moving'], '.2f')} | {_f(1e3 * r['task_rms'], '.2f')} | {'; '.join(miss) or ('none' if res.get('duration') is None else '-')} |")
     return "\n".join(lines) + "\n"
 
 

@@ -72,6 +72,25 @@ int main() {
   });
   a.f_measured(0) = 5.0;
 
+  // tangential friction compensation (tangential_friction.hpp): the measured f_t per cycle, an
+  // absurd one now and then; then the model source with its on-line coefficient estimate
+  for (TangentialSource src : {TangentialSource::Measured, TangentialSource::Model}) {
+    TangentialFrictionModel tf;
+    tf.source = src;
+    a.ctrl->setTangentialFriction(tf);
+    counted(src == TangentialSource::Measured ? "PUMA560: tangential friction compensation (measured f_t)"
+                                              : "PUMA560: tangential friction compensation (mu_hat f_n)",
+            1000, [&](long k) {
+      Controller& c = *a.ctrl;
+      const size_t i = k % a.q.size();
+      for (int ci = 0; ci < static_cast<int>(c.contacts().size()); ++ci)
+        c.setTangentialForce(ci, (k % 89 == 0) ? Vector3d(std::nan(""), 0, 0) : Vector3d(1.0 + 0.01 * (k % 5), -0.5, 0.2));
+      const int m = c.contactRows();
+      c.update(a.q[i], a.v[i], a.f_measured.head(m), a.f_desired.head(m));
+    });
+  }
+  a.ctrl->clearTangentialFriction();
+
   counted("PUMA560: non-finite state, compute_torques", 200, [&](long k) {
     VectorXd& q = a.q[k % a.q.size()];
     const double keep = q(1);
