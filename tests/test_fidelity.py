@@ -4,7 +4,7 @@ error the PUMA's Coulomb friction leaves (1.06 N -> 0.25 N, README "Fidelity") a
 to the command."""
 import math
 
-from multicontact.fidelity import VARIANTS, fidelity, goals_met, markdown
+from multicontact.fidelity import VARIANTS, _tangential, fidelity, goals_met, markdown
 
 
 def test_friction_compensation_removes_the_steady_state_error():
@@ -33,9 +33,10 @@ def test_tangential_compensation_variant_steadies_the_null_space_motion():
     tangential force (J_p^T f_t) cuts the wrist-x task's tracking error while it moves (the null-space
     dynamics the friction disturbs; README "Fidelity")."""
     labels = [v[0] for v in VARIANTS]
-    i = labels.index("+ tangential friction compensation")
-    assert labels[i - 1] == "+ friction extraction"
-    res = fidelity(experiments=("paper_4_1",), variants=VARIANTS[i - 1:i + 1])
+    ext, tan = (VARIANTS[labels.index(k)] for k in ("+ friction extraction",
+                                                    "extraction + tangential friction compensation"))
+    assert set(tan[1]) - set(ext[1]) == {_tangential}  # the same run with the compensation added
+    res = fidelity(experiments=("paper_4_1",), variants=[ext, tan])
     ext, tan = res["rows"]
     assert ext["status"] == tan["status"] == "ok"
     assert tan["task_rms"] < 0.5 * ext["task_rms"], (ext["task_rms"], tan["task_rms"])

@@ -4,16 +4,19 @@ issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
 
-Variants (cumulative; each a change of the scenario's TOML dict, the plant and noise unchanged):
+Variants (cumulative down to stiffness estimation; the last one adds the tangential compensation to
+friction extraction, not to stiffness estimation, so that each is measured on its own; each a change
+of the scenario's TOML dict, the plant and noise unchanged):
 
-===============================  ==============================================================
-paper law                        the scenario as shipped
-+ joint friction compensation    ``[compensation] joint_friction = "identify"`` (friction_id.py)
-+ friction extraction            the wrist sensor's ``contact_forces = "extraction"``
-+ tangential friction comp.      ``[compensation] tangential_friction = "measured"``: J_p^T f_t of the
-                                 extracted tangential force in the law (tangential_friction.hpp)
-+ stiffness estimation           every contact's ``stiffness_estimation = true``
-===============================  ==============================================================
+==============================================  ==============================================================
+paper law                                       the scenario as shipped
++ joint friction compensation                   ``[compensation] joint_friction = "identify"`` (friction_id.py)
++ friction extraction                           the wrist sensor's ``contact_forces = "extraction"``
++ stiffness estimation                          every contact's ``stiffness_estimation = true``
+extraction + tangential friction compensation   ``[compensation] tangential_friction = "measured"`` on top of
+                                                friction extraction: J_p^T f_t of the extracted tangential
+                                                force in the law (tangential_friction.hpp)
+==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
 ``settling_time_command``: the true force, 50 ms mean, inside max(2 % of the step, 3 sigma of the
@@ -64,8 +67,8 @@ VARIANTS = [
     ("paper law", ()),
     ("+ joint friction compensation", (_compensate,)),
     ("+ friction extraction", (_compensate, _extract)),
-    ("+ tangential friction compensation", (_compensate, _extract, _tangential)),
-    ("+ stiffness estimation", (_compensate, _extract, _tangential, _stiffness)),
+    ("+ stiffness estimation", (_compensate, _extract, _stiffness)),
+    ("extraction + tangential friction compensation", (_compensate, _extract, _tangential)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
