@@ -34,7 +34,8 @@ enum Status : std::uint32_t {
   kNormalVelocityLimit = 1u << 19,///< a force-controlled row moved faster than its bound: damped
   kContactLost = 1u << 20,        ///< a life-cycle contact is lost (out of the contact space, held)
   kSafeStop = 1u << 21,           ///< safe stop (latched): gravity held, damping only
-  kInputOutOfRange = 1u << 22,    ///< |q_dot| or a force command beyond its bound: clamped
+  kInputOutOfRange = 1u << 22,    ///< |q_dot| or a force command beyond its bound: clamped; a measured
+                                  ///< tangential force not finite or beyond its bound: not obeyed
   kSensorFault = 1u << 23,        ///< a force controller reported a SensorFault on its reading
 };
 
