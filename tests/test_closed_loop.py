@@ -243,13 +243,15 @@ def test_no_heap_allocation_per_cycle(tmp_path):
     env = dict(os.environ, LD_PRELOAD=str(lib), PYTHONPATH=os.pathsep.join([pkg, os.environ.get("PYTHONPATH", "")]))
     faults = tmp_path / "faults.toml"
     faults.write_text((SCENARIO_DIR / "paper_4_2_static.toml").read_text() + FAULTS_TOML)
-    # the issue-11 per-cycle paths: the wrist wrench split by the geometry, the joint friction compensation
-    fidelity = tmp_path / "fidelity.toml"
+    # the issue-11 per-cycle paths: the wrist wrench split by the geometry, the joint friction compensation,
+    # the tangential friction compensation fed every cycle (measured f_t; mu_hat f_n along the slip)
     text = (SCENARIO_DIR / "paper_4_2_static.toml").read_text()
     assert "[sensors.wrist]\n" in text
-    fidelity.write_text(text.replace("[sensors.wrist]\n", "[sensors.wrist]\ncontact_forces = \"extraction\"\n")
-                        + '\n[compensation]\njoint_friction = "identify"\n')
-    names = (*SCENARIOS, str(faults), str(fidelity))
+    extracted = text.replace("[sensors.wrist]\n", "[sensors.wrist]\ncontact_forces = \"extraction\"\n")
+    fidelity, tangential = tmp_path / "fidelity.toml", tmp_path / "tangential.toml"
+    fidelity.write_text(extracted + '\n[compensation]\njoint_friction = "identify"\ntangential_friction = "measured"\n')
+    tangential.write_text(extracted + '\n[compensation]\ntangential_friction = "model"\n')
+    names = (*SCENARIOS, str(faults), str(fidelity), str(tangential))
     r = subprocess.run([sys.executable, "-c", _DRIVER, str(lib), *names], capture_output=True, text=True,
                        env=env, cwd=tmp_path)
     assert r.returncode == 0, r.stderr[-3000:]
