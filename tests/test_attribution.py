@@ -4,6 +4,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import multicontact
 from multicontact.attribution import VARIANTS, variant_dict
 
@@ -77,3 +79,21 @@ def test_tangential_compensation_row_switches_it_off_or_is_skipped():
     off = variant_dict(d, _no_tangential_compensation)
     assert off["compensation"]["tangential_friction"] == "off"
     assert d["compensation"]["tangential_friction"] == "measured"
+
+
+def test_extraction_row_switches_it_and_the_tangential_compensation_off():
+    import tomllib
+    from multicontact.attribution import Skip, _no_extraction
+    from multicontact.scenario import parse_scenario
+    path = ROOT / "python/multicontact/scenarios/paper_4_2_moving.toml"
+    d = tomllib.loads(path.read_text())
+    assert "no friction extraction" in [label for label, _ in VARIANTS]
+    with pytest.raises(Skip, match="contact_forces"):
+        _no_extraction(variant_dict(d, None))
+    wrist = next(n for n, s in d["sensors"].items() if s["type"] == "force_torque")
+    d["sensors"][wrist]["contact_forces"] = "extraction"
+    d["compensation"] = {"tangential_friction": "measured"}
+    off = variant_dict(d, _no_extraction)
+    assert off["sensors"][wrist]["contact_forces"] == "projection"
+    assert off["compensation"]["tangential_friction"] == "off"
+    parse_scenario(off, path)  # a valid scenario (the compensation needs an extracting sensor)

@@ -36,6 +36,10 @@ no tangential comp.  ``compensation.tangential_friction = "off"`` (skipped when 
 R of the readings    ``contacts[*].variance_estimate = "readings"`` where it is "online": the
                      paper's windowed sample variance of the readings instead of the second
                      differences (which a commanded step does not raise)
+no extraction       ``sensors.*.contact_forces = "projection"`` where it is "extraction" (the wrench
+                     projected on each normal instead of split by the geometry; the tangential
+                     compensation, which needs the extraction, off with it; skipped when no sensor
+                     extracts)
 no stiffness est.    ``contacts[*].stiffness_estimation = false`` (skipped when none estimates)
 default observer     ``contacts[*].observer_design = "default"`` (skipped when none is noise-aware)
 exact model          no joint friction (Coulomb, viscous), no surface friction, no noise:
@@ -122,6 +126,17 @@ def _no_tangential_compensation(d):
     comp["tangential_friction"] = "off"
 
 
+def _no_extraction(d):
+    on = [s for s in d.get("sensors", {}).values() if s.get("contact_forces", "projection") == "extraction"]
+    if not on:
+        raise Skip("no sensor extracts its contacts' forces (sensors.*.contact_forces = \"projection\")")
+    for s in on:
+        s["contact_forces"] = "projection"
+    comp = d.get("compensation", {})
+    if comp.get("tangential_friction", "off") != "off":
+        comp["tangential_friction"] = "off"
+
+
 def _paper_variance(d):
     for c in d.get("contacts", []):
         if c.get("variance_estimate", "online") == "online":
@@ -166,6 +181,7 @@ VARIANTS = [
     ("q_p = 10", _large_qp),
     ("no joint friction compensation", _no_friction_compensation),
     ("no tangential friction compensation", _no_tangential_compensation),
+    ("no friction extraction", _no_extraction),
     ("R = windowed variance of the readings", _paper_variance),
     ("no stiffness estimation", _no_stiffness_estimation),
     ("default observer design", _default_observer),
