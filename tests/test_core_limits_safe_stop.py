@@ -3,6 +3,7 @@ On the true dynamics (Pinocchio's ABA; the G1's constrained dynamics on its sole
 q'' = -kd q_dot (kd = safe_stop_damping = 10 1/s), so that at rest q'' = 0."""
 import numpy as np
 import pinocchio as pin
+import pytest
 
 import multicontact as mc
 from floating_cases import G1, FloatingReference, floating_controller, gamma_of, hold_references
@@ -86,3 +87,30 @@ def test_safe_stop_after_sensor_fault_cycles_in_a_row():
         assert bool(s & mc.Status.SAFE_STOP) == (k == 49), k
     assert c.safe_stop_reason == ["sensor_fault"]
     assert c.update(Q0, v, good, fd) & mc.Status.SAFE_STOP  # latched
+
+
+def test_safe_stop_and_bound_options_from_python():
+    """Controller(..., safe_stop_damping, sensor_fault_cycles, max_joint_speed, max_force_command):
+    the safe stop damps at the given rate (ABA), trips after the given count, the bounds clamp
+    where given; bad values are refused naming the option."""
+    model = pin.buildModelFromMJCF(str(PUMA))
+    data = model.createData()
+    c = mc.Controller(mc.load_robot("puma560"), safe_stop_damping=4.0, sensor_fault_cycles=3,
+                      max_joint_speed=2.0, max_force_command=50.0)
+    c.add_point_contact("table", "link6", [0.1, 0, 0.165], [0, 0, -1])
+    c.set_force_controller("table", 0, make_aob(design_aob(settling_time=0.23, ks=6000.0, h=0.002)))
+    v, fd = np.array([0.3, -0.2, 0.4, 0.5, -0.6, 0.2]), np.array([10.0])
+    for k in range(10):
+        s = c.update(Q0, v, np.array([9.0 + 0.1 * np.sin(k)]), fd)
+    assert not s & mc.Status.INPUT_OUT_OF_RANGE
+    assert c.update(Q0, v, np.array([9.0]), np.array([60.0])) & mc.Status.INPUT_OUT_OF_RANGE
+    assert c.update(Q0, 3.0 * v / np.abs(v).max() * 2.0, np.array([9.0]), fd) & mc.Status.INPUT_OUT_OF_RANGE
+    for k in range(3):
+        s = c.update(Q0, v, np.array([np.nan]), fd)
+        assert bool(s & mc.Status.SAFE_STOP) == (k == 2)
+    np.testing.assert_allclose(pin.aba(model, data, Q0, v, c.tau), -4.0 * v, atol=1e-9)
+    robot = mc.load_robot("puma560")
+    for kw, word in ((dict(safe_stop_damping=-1.0), "safe_stop_damping"), (dict(sensor_fault_cycles=-1), "sensor_fault"),
+                     (dict(max_joint_speed=0.0), "max_joint_speed"), (dict(max_force_command=-5.0), "max_force")):
+        with pytest.raises(ValueError, match=word):
+            mc.Controller(robot, **kw)

@@ -42,6 +42,13 @@ def test_lifecycle_and_posture_defaults():
     # README "Conventions": posture kp = 0, kd = 10 1/s
     c = mc.Controller(mc.load_robot("puma560"))
     assert tuple(c.posture_gains) == (0.0, 10.0)
+    # README "Safe stop" / "Hygiene": safe_stop_damping 10 1/s, sensor_fault_cycles 50, speeds
+    # beyond 100 rad/s (no file limit) and commands beyond 1e4 N clamped: the binding's keyword
+    # defaults are the C++ ControllerOptions' (the signature shows them)
+    sig = mc.Controller.__init__.__doc__ or ""
+    for k, v in (("safe_stop_damping", "10.0"), ("sensor_fault_cycles", "50"), ("max_joint_speed", "100.0"),
+                 ("max_force_command", "10000.0"), ("contact_tolerance", "0.0001")):
+        assert f"{k}: " in sig and v in sig.split(f"{k}: ", 1)[1].split(",", 1)[0], (k, sig)
     # a contact's life cycle set with only the period and noise takes the struct's constants
     c.add_point_contact("tip", "link6", [0, 0, 0.165], [0, 0, -1])
     c.set_force_controller("tip", 0, make_aob(design_aob(0.23, 6000.0, 0.002)))

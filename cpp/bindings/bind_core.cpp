@@ -376,6 +376,7 @@ void bind_core(nb::module_& m) {
         return nb::make_tuple(d.com, d.com_velocity, MatrixXd(d.Jcom), d.com_bias);
       }, "q"_a, "v"_a, "(c, c_dot, J_com 3xnv, J_com_dot v) of the whole robot's centre of mass.");
 
+  static const ControllerOptions kDefaultOptions{};  // the keyword defaults: one place (controller.hpp)
   nb::class_<Controller>(m, "Controller",
                          "Multi-contact force control with null-space motion (Park & Khatib 2008); on a "
                          "floating base with rigid supports (docs/design/floating_base.md).")
@@ -383,8 +384,13 @@ void bind_core(nb::module_& m) {
                           int max_task_rows, const std::string& rank_strategy,
                           const std::string& task_rank_strategy, double contact_tolerance,
                           double task_tolerance, double max_effective_mass, double max_effective_inertia,
-                          int max_support_rows) {
+                          int max_support_rows, double max_joint_speed, double max_force_command,
+                          double safe_stop_damping, int sensor_fault_cycles) {
              ControllerOptions o;
+             o.max_joint_speed = max_joint_speed;
+             o.max_force_command = max_force_command;
+             o.safe_stop_damping = safe_stop_damping;
+             o.sensor_fault_cycles = sensor_fault_cycles;
              o.max_contact_rows = max_contact_rows;
              o.max_task_rows = max_task_rows;
              o.max_support_rows = max_support_rows;
@@ -395,10 +401,18 @@ void bind_core(nb::module_& m) {
              o.max_effective_mass = max_effective_mass;
              o.max_effective_inertia = max_effective_inertia;
              new (self) Controller(robot, o);
-           }, "robot"_a, "max_contact_rows"_a = 0, "max_task_rows"_a = 0,
-           "rank_strategy"_a = "damped", "task_rank_strategy"_a = "damped",
-           "contact_tolerance"_a = 1e-4, "task_tolerance"_a = 1e-4,
-           "max_effective_mass"_a = 1e4, "max_effective_inertia"_a = 1e3, "max_support_rows"_a = 0)
+           }, "robot"_a, "max_contact_rows"_a = kDefaultOptions.max_contact_rows,
+           "max_task_rows"_a = kDefaultOptions.max_task_rows, "rank_strategy"_a = "damped",
+           "task_rank_strategy"_a = "damped", "contact_tolerance"_a = kDefaultOptions.contact_tolerance,
+           "task_tolerance"_a = kDefaultOptions.task_tolerance,
+           "max_effective_mass"_a = kDefaultOptions.max_effective_mass,
+           "max_effective_inertia"_a = kDefaultOptions.max_effective_inertia,
+           "max_support_rows"_a = kDefaultOptions.max_support_rows,
+           "max_joint_speed"_a = kDefaultOptions.max_joint_speed,
+           "max_force_command"_a = kDefaultOptions.max_force_command,
+           "safe_stop_damping"_a = kDefaultOptions.safe_stop_damping,
+           "sensor_fault_cycles"_a = kDefaultOptions.sensor_fault_cycles,
+           "Options as ControllerOptions (controller.hpp), whose defaults these are.")
       .def_prop_ro("robot", [](const Controller& c) {
         return std::const_pointer_cast<RobotModel>(c.robotPtr());
       })

@@ -26,6 +26,12 @@ ControllerOptions sized(ControllerOptions o, const RobotModel& robot) {
   if (!(o.max_effective_mass > 0) || !(o.max_effective_inertia > 0) ||
       !std::isfinite(o.max_effective_mass) || !std::isfinite(o.max_effective_inertia))
     throw std::invalid_argument("max_effective_mass and max_effective_inertia must be finite and > 0");
+  if (!(o.max_joint_speed > 0) || !(o.max_force_command > 0))
+    throw std::invalid_argument("max_joint_speed and max_force_command must be > 0");
+  if (!(o.safe_stop_damping >= 0) || !std::isfinite(o.safe_stop_damping))
+    throw std::invalid_argument("safe_stop_damping must be finite and >= 0");
+  if (o.sensor_fault_cycles < 0)
+    throw std::invalid_argument("sensor_fault_cycles must be >= 0 (0: never)");
   return o;
 }
 
