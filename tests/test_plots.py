@@ -71,3 +71,16 @@ def test_plot_cli_and_its_errors(log42, tmp_path, capsys):
         assert main(args) == 2, args
         err = capsys.readouterr().err
         assert "Traceback" not in err and len(err.strip().splitlines()) == 1, (args, err)
+
+
+def test_lifecycle_figure_for_a_managed_contact(tmp_path):
+    """A log with a contact under a life cycle (make_contact, through its touch) gets
+    lifecycle.png beside the others; a paper scene (no life cycle, no limits) does not."""
+    from multicontact.experiment import run_scenario
+    from multicontact.scenario import load_scenario
+    sc = load_scenario("make_contact")
+    L = annotate(run_scenario(sc, duration=2.0).log, sc)
+    assert (np.asarray(L["contact_phase"])[:, 0] >= 0).any()
+    files = plots.make_figures(L, tmp_path / "fig", title=sc.name, steps=False)
+    life = [f for f in files if f.name == "lifecycle.png"]
+    assert len(life) == 1 and life[0].stat().st_size > 10000
