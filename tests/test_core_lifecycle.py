@@ -322,3 +322,84 @@ def test_a_command_step_is_not_a_loss_but_a_vanished_force_is():
     loop.run(0.02, cmd=15.0)
     ph = loop.series("phase")[n0:]
     assert ph[1] == Ph.LOST or ph[0] == Ph.LOST
+
+
+def _loaded(cmd=5.0, noise=VAR, seed=0, **life):
+    c = controller(**life)
+    loop = Loop(c, noise=noise, seed=seed)
+    c.approach("tip", 0.02)
+    loop.run(1.0, cmd=cmd)
+    assert c.contact_phase("tip") == Ph.LOADED
+    return c, loop
+
+
+def _loss_delay(loop, k0):
+    """Periods from the force vanishing (before cycle k0) to the loss."""
+    return int(np.argmax(loop.series("phase")[k0:] == Ph.LOST)) + 1
+
+
+def test_fast_loss_declares_a_vanished_small_force_within_two_periods():
+    """At 5 N with loss_fraction 0.1 the slow level (0.5 N) lies within the noise of the mean of two
+    readings (sigma 0.55 N): a vanished force took 2-4 periods. The fast test (the mean reading below
+    min(0.5 y_slow, y_slow - k sigma), y_slow the 5-period low-pass, not moving away) takes at most 2
+    (the goal: 4 ms), over 20 noise seeds; with it off, more on average."""
+    fast, slow = [], []
+    for seed in range(20):
+        for frac, out in ((0.5, fast), (0.0, slow)):
+            c, loop = _loaded(seed=seed, loss_fraction=0.1, fast_loss_fraction=frac)
+            k0 = len(loop.log)
+            loop.surface = None
+            loop.run(0.03, cmd=5.0)
+            out.append(_loss_delay(loop, k0))
+    assert max(fast) <= 2, fast
+    assert np.mean(slow) > np.mean(fast) + 0.5, (slow, fast)
+
+
+def test_no_false_fast_loss_in_noise_steps_and_a_push():
+    """Loaded at 5 N under 0.6 N^2 noise: 10 s of holding, a commanded 15 -> 5 N step down (the link moves
+    away while the force falls) and a surface advancing 4 mm at 0.1 m/s (it pushes the tip away faster
+    than loss_speed while the force exceeds the command: pushed, not lost) never declare a loss."""
+    for seed in range(3):
+        c, loop = _loaded(seed=seed, loss_fraction=0.1)
+        loop.run(10.0 / 3, cmd=5.0)
+        loop.run(0.6, cmd=15.0)
+        loop.run(0.6, cmd=5.0)
+        assert not any(e["phase"] == Ph.LOST for e in loop.log), seed
+    c, loop = _loaded(seed=7, loss_fraction=0.1)
+    k0 = len(loop.log)
+    for _ in range(20):
+        loop.surface -= 0.1 * H
+        loop.step(5.0)
+    loop.run(0.2, cmd=5.0)
+    vn, f = loop.series("vn")[k0:], loop.series("f")[k0:]
+    assert np.any((vn < -c.contact_lifecycle("tip").loss_speed) & (f > 5.0))  # pushed away, harder than commanded
+    assert not any(e["phase"] == Ph.LOST for e in loop.log[k0:])
+
+
+def test_the_life_cycle_reapproaches_a_held_loss_by_itself():
+    """reapproach_speed > 0: lost, held for hold_time (the link still), then approaching at that speed
+    without an approach() call; the surface back 3 mm ahead: made and loaded again. Off (0): it stays
+    lost. A failed hold still enters the safe stop instead."""
+    c, loop = _loaded(cmd=10.0, noise=0.0, reapproach_speed=0.02)
+    k0 = len(loop.log)
+    loop.surface = None
+    loop.run(0.3, cmd=10.0)
+    ph = loop.series("phase")[k0:]
+    lost = np.where(ph == Ph.LOST)[0]
+    assert lost.size and ph[lost[-1] + 1] == Ph.APPROACHING
+    assert (lost[-1] + 1 - lost[0]) * H == pytest.approx(c.contact_lifecycle("tip").hold_time, abs=H + 1e-9)
+    loop.surface = normal_row(loop.q, loop.v)[1] + 0.003
+    loop.run(1.0, cmd=10.0)
+    assert c.contact_phase("tip") == Ph.LOADED and abs(loop.log[-1]["f"] - 10.0) < 0.3
+    off, loop = _loaded(cmd=10.0, noise=0.0)
+    loop.surface = None
+    loop.run(0.5, cmd=10.0)
+    assert off.contact_phase("tip") == Ph.LOST
+    c, loop = _loaded(cmd=10.0, noise=0.0, reapproach_speed=0.02)
+    loop.surface, loop.push = None, -60.0
+    loop.run(0.4, cmd=10.0)
+    assert c.safe_stop and c.safe_stop_reason == ["hold_failed"]
+    with pytest.raises(ValueError, match="reapproach_speed must not exceed max_approach_speed"):
+        c.set_contact_lifecycle("tip", reapproach_speed=0.5)
+    with pytest.raises(ValueError, match="fast_loss_fraction must lie in"):
+        c.set_contact_lifecycle("tip", fast_loss_fraction=1.0)

@@ -2,9 +2,10 @@
 controller's torque limits = the report's tau_limit, every contact under its life cycle): four of its
 cases in this process, against the goals of issue 10.
 
-* the retracting table (20 mm for 0.3 s): declared lost within 3 servo periods of the true force
-  falling, held, approached again, made again; the force error back within 1 N of the case without
-  the fault 1 s after the fault ends;
+* the retracting table (20 mm for 0.3 s): declared lost within 2 servo periods (4 ms, the goal) of the
+  true force falling (the fast loss test; without it 3 periods), held, approached again, made again
+  by the returning table, with no false loss in its push or the unloading after it; the force 1 s after the fault ends within 1 N of the
+  case without the fault (paired, per contact);
 * the same with the plant's torque clipped at 1.2x the fault-free peaks: the same outcome;
 * frozen readings for 0.2 s: the sensor-fault safe stop is reported (SAFE_STOP);
 * in every case: no divergence, |tau| within the limits, zero cycles with status OK and a torque beyond
@@ -55,9 +56,18 @@ def test_case_meets_issue_10s_goals(campaign, case):
     t = L["t"]
     assert (p[(t > 2.0) & (t < 2.3)] == LOST).any() and p[-1] == LOADED
     loss = [x for x in compute_metrics(L)["lifecycle"]["table"]["losses"] if x["t"] >= 2.0]
-    # declared 3 periods (6 ms) after the true force fell: the 0.5 N loss level (loss_fraction 0.1 x 5 N) is
-    # within the noise of the mean of two readings (sigma 0.55 N); lose_contact.toml (10 N, level 2 N): 1 period
-    assert loss[0]["t"] <= 2.0 + 0.01 and loss[0]["delay_periods"] <= 3 and loss[-1]["remade"]
+    # the fast loss test (the reading fell below half its 5-period low-pass): 1 period after the true force
+    # fell; the slow level alone (loss_fraction 0.1 x 5 N = 0.5 N, within the noise of the mean of two
+    # readings, sigma 0.55 N) took 3
+    assert loss[0]["t"] <= 2.0 + 0.01 and loss[0]["delay_periods"] <= 2 and loss[-1]["remade"]
+    # lost once: the returning table pushes the tip away at > loss_speed with 36 N (no loss: the force is
+    # above the command; the speed test alone declared it lost) and the unloading from that push is no
+    # fast loss (the reading falls slower than its 5-period low-pass follows)
+    assert len(loss) == 1
+    assert row["paired_after"] <= 1.0
+    sc.contacts[1].fast_loss_fraction = 0.0  # the slow level alone
+    slow = [x for x in compute_metrics(Experiment(sc).run().log)["lifecycle"]["table"]["losses"] if x["t"] >= 2.0]
+    assert slow[0]["delay_periods"] >= loss[0]["delay_periods"] + 1
 
 
 def test_without_the_protections_the_retracting_table_commands_huge_torques(campaign):

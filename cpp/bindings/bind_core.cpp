@@ -272,6 +272,9 @@ void bind_core(nb::module_& m) {
       .def_rw("normal_damping", &ContactLifecycle::normal_damping)
       .def_rw("hold_time", &ContactLifecycle::hold_time)
       .def_rw("hold_speed", &ContactLifecycle::hold_speed)
+      .def_rw("fast_loss_fraction", &ContactLifecycle::fast_loss_fraction)
+      .def_rw("loss_confirm_speed", &ContactLifecycle::loss_confirm_speed)
+      .def_rw("reapproach_speed", &ContactLifecycle::reapproach_speed)
       .def_prop_ro("touch_threshold", [](const ContactLifecycle& p) { return touchThreshold(p); },
                    "k_sigma sqrt(noise_variance) [N]");
 

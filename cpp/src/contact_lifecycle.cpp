@@ -6,6 +6,10 @@
 
 namespace multicontact {
 
+namespace {
+constexpr double kFastLossPeriods = 5.0;  // time constant of y_slow [servo periods]
+}  // namespace
+
 const char* phaseName(ContactPhase p) {
   switch (p) {
     case ContactPhase::Free: return "free";
@@ -35,6 +39,16 @@ void validateLifecycle(const std::string& c, const ContactLifecycle& p) {
   positive(p.normal_damping, "normal_damping");
   positive(p.hold_time, "hold_time");
   positive(p.hold_speed, "hold_speed");
+  auto nonneg = [&](double v, const char* what) {
+    if (!(std::isfinite(v) && v >= 0))
+      throw std::invalid_argument("contact '" + c + "': life cycle " + what + " must be finite and >= 0");
+  };
+  nonneg(p.loss_confirm_speed, "loss_confirm_speed");
+  nonneg(p.reapproach_speed, "reapproach_speed");
+  if (!(p.fast_loss_fraction >= 0 && p.fast_loss_fraction < 1))
+    throw std::invalid_argument("contact '" + c + "': life cycle fast_loss_fraction must lie in [0, 1) (0: off)");
+  if (p.reapproach_speed > p.max_approach_speed)
+    throw std::invalid_argument("contact '" + c + "': life cycle reapproach_speed must not exceed max_approach_speed");
   if (!(std::isfinite(p.touch_speed_tol) && p.touch_speed_tol >= 0))
     throw std::invalid_argument("contact '" + c + "': life cycle touch_speed_tol must be finite and >= 0");
   if (!(p.loss_fraction > 0 && p.loss_fraction < 1))
@@ -55,6 +69,7 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
   const bool v_ok = std::isfinite(v_n);
   if (!std::isfinite(f_cmd)) f_cmd = s.f_d;
   s.t += p.period;
+  const double y_slow = s.y_slow;  // before this cycle's reading: the fast loss test's reference
   switch (s.phase) {
     case ContactPhase::Free:
       s.f_d = 0.0;
@@ -67,6 +82,7 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
         s.f_from = mean;
         s.f_d = mean;
         s.f_slow = mean;
+        s.y_slow = mean;
         ev |= kLifeJoined;
       }
       break;
@@ -79,6 +95,10 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
       s.f_d = s.f_from + a * (f_cmd - s.f_from);
       const double tau = 0.25 * p.ramp_time;
       s.f_slow += p.period / (tau + p.period) * (s.f_d - s.f_slow);
+      // the reading low-passed over a few periods: a controlled unloading (a commanded step down, a
+      // returning surface pushed back) falls slower than it follows, a vanished force faster
+      const double tau_y = kFastLossPeriods * p.period;
+      if (y_ok) s.y_slow += p.period / (tau_y + p.period) * (mean - s.y_slow);
       break;
     }
     case ContactPhase::Releasing: {
@@ -97,15 +117,26 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
     }
     case ContactPhase::Lost:
       s.f_d = 0.0;
-      if (s.t >= p.hold_time && v_ok && std::abs(v_n) > p.hold_speed) ev |= kLifeHoldFailed;
+      if (s.t >= p.hold_time && v_ok && std::abs(v_n) > p.hold_speed) {
+        ev |= kLifeHoldFailed;
+      } else if (s.t >= p.hold_time && v_ok && p.reapproach_speed > 0) {
+        s.phase = ContactPhase::Approaching;
+        s.speed = p.reapproach_speed;
+        s.t = 0.0;
+        ev |= kLifeReapproached;
+      }
       break;
   }
   // loss: force far below a command above the threshold, or the link moving away
   if (s.phase == ContactPhase::Loaded) {
     const double f_ref = std::min(s.f_d, s.f_slow);
     const bool weak = y_ok && f_ref > thr && mean < p.loss_fraction * f_ref;
-    const bool away = v_ok && v_n < -p.loss_speed;
-    if (weak || away) {
+    // moving away while the force exceeds the command is being pushed (a returning surface), not lost
+    const bool away = v_ok && v_n < -p.loss_speed && !(y_ok && mean > f_ref);
+    const double fast_level = std::min(p.fast_loss_fraction * y_slow, y_slow - thr);
+    const bool fast = p.fast_loss_fraction > 0 && s.t >= p.ramp_time && y_ok && y_slow > thr && v_ok &&
+                      v_n >= -p.loss_confirm_speed && mean < fast_level;
+    if (weak || away || fast) {
       s.phase = ContactPhase::Lost;
       s.t = 0.0;
       s.f_d = 0.0;

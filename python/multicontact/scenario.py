@@ -40,6 +40,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from multicontact._core import ContactLifecycle as _Lifecycle
+#: life-cycle keys that may be 0 (the others must be > 0)
+_LIFE_NONNEG = ("touch_speed_tol", "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed")
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 
@@ -290,11 +292,13 @@ CONTACT = _keys(
         nonneg=True),
     Key("reapproach", "bool", True, doc="life cycle: approach again once a lost contact has been held for "
         "`hold_time` (and the hold did not fail into the safe stop)"),
+    Key("return_time", "number", 0.0, "s", "life cycle: once the released row has left, the posture's reference "
+        "moves from the pose then back to its own along a smooth step over this time (0: at once)", nonneg=True),
     Key("lifecycle_noise_variance", "number", None, "N^2", "life cycle: the reading's variance behind the touch "
         "threshold (default: the sensor's `noise_variance`, or the controller's default where that is 0)",
         positive=True),
     *(Key(k, "number", float(getattr(_Lifecycle(), k)), u, f"life cycle: {d} (ContactLifecycle.{k})",
-          nonneg=k == "touch_speed_tol", positive=k != "touch_speed_tol")
+          nonneg=k in _LIFE_NONNEG, positive=k not in _LIFE_NONNEG)
       for k, u, d in (("k_sigma", "", "touch threshold = k_sigma sigma on the mean of two readings"),
                       ("touch_speed_tol", "m/s", "a touch counts while v_n >= -tol (not moving away)"),
                       ("approach_gain", "1/s", "k_a of the approach f^* = k_a (v - v_n) and the hold -k_a v_n"),
@@ -307,11 +311,17 @@ CONTACT = _keys(
                       ("normal_damping", "1/s", "that damping"),
                       ("hold_time", "s", "a lost contact still moving faster than hold_speed after this: safe stop; "
                        "also the re-approach delay"),
-                      ("hold_speed", "m/s", "see hold_time"))),
+                      ("hold_speed", "m/s", "see hold_time"),
+                      ("fast_loss_fraction", "", "after the ramp, also lost when the mean reading < min(this x y, "
+                       "y - k_sigma sigma), y the reading low-passed over 5 periods, while not moving away (0: off)"),
+                      ("loss_confirm_speed", "m/s", "the fast loss test needs v_n >= -this (not moving away)"),
+                      ("reapproach_speed", "m/s", "> 0: the controller approaches a lost contact held for hold_time "
+                       "again itself, at this speed (0: off; the loop's `reapproach` is the other way)"))),
 )
 #: the CONTACT keys that are ContactLifecycle fields (handed to Controller.set_contact_lifecycle)
 LIFECYCLE_PARAMS = ("k_sigma", "touch_speed_tol", "approach_gain", "max_approach_speed", "ramp_time", "release_time",
-                    "loss_fraction", "loss_speed", "max_normal_speed", "normal_damping", "hold_time", "hold_speed")
+                    "loss_fraction", "loss_speed", "max_normal_speed", "normal_damping", "hold_time", "hold_speed",
+                    "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed")
 TASK = _keys(
     Key("name", "string", None, doc="task name (default task<i>)"),
     Key("type", "choice", REQUIRED, choices=("orientation", "point", "joint", "com"),

@@ -25,7 +25,17 @@
 //   are reset when it rejoins, the link is held by a damping row (f^* = -k_a v_n), kContactLost
 //   is set every cycle it lasts. A force that vanishes is declared lost one or two samples
 //   later. If after hold_time the link still moves faster than hold_speed along the normal,
-//   the hold failed: the controller enters its safe stop.
+//   the hold failed: the controller enters its safe stop; else, with reapproach_speed > 0, the
+//   contact is approached again at that speed (kLifeReapproached).
+// * fast loss: the slow level loss_fraction f_ref sits within the noise of a small command (0.1 x
+//   5 N = 0.5 N against sigma 0.77 N), so a vanishing force was declared 3-4 periods late. Once the
+//   ramp is done, a force that FELL is a loss too: the mean reading below min(fast_loss_fraction
+//   y_slow, y_slow - k_sigma sigma), y_slow = the reading low-passed over 5 periods (a vanished force
+//   falls faster than that, a controlled unloading, e.g. from a returning surface's push, slower),
+//   above the threshold (a false alarm per sample Q(sqrt(2) k_sigma), as the touch), while the link
+//   does not move away (v_n >= -loss_confirm_speed: a commanded step down moves it away). Against
+//   the command instead of y_slow it declared a contact still loading through the joints' stiction
+//   lost; with y_slow over ramp_time / 4 the unloading after a re-contact.
 // A row joining or leaving changes Gamma by what that row's force starts or stops being
 // compensated (J_c,i^T f_c_hat,i, the touch force at a join, the ramped-out force at a
 // release) plus the switch of its commanded acceleration; the rows of the other contacts,
@@ -65,6 +75,14 @@ struct ContactLifecycle {
   double normal_damping = 50.0;    ///< d [1/s] of that damping
   double hold_time = 0.2;          ///< lost this long [s] and still |v_n| > hold_speed: hold failed
   double hold_speed = 0.01;        ///< [m/s]
+  /// the fast loss test (after the ramp): the mean reading below min(fast_loss_fraction y_slow,
+  /// y_slow - k_sigma sigma) (y_slow: the reading low-passed over 5 periods) while the link does not
+  /// move away (v_n >= -loss_confirm_speed); 0 turns it off
+  double fast_loss_fraction = 0.5;
+  double loss_confirm_speed = 0.005; ///< [m/s]
+  /// > 0: a lost contact held still (|v_n| <= hold_speed) for hold_time is approached again at this
+  /// speed by the life cycle itself [m/s]; 0: it stays lost until approach() / release()
+  double reapproach_speed = 0.0;
 };
 
 /// Throws std::invalid_argument naming the contact and the parameter (non-finite, <= 0,
@@ -82,6 +100,7 @@ struct LifecycleState {
   double f_from = 0.0;   ///< ramp start: touch force (loaded), desired force at release()
   double f_d = 0.0;      ///< the desired force handed to the force controller this cycle
   double f_slow = 0.0;   ///< f_d low-passed (time constant ramp_time / 4), for the loss test's reference
+  double y_slow = 0.0;   ///< the reading low-passed over 5 periods (while loaded), for the fast loss test
   double y_prev = 0.0;   ///< previous reading (NaN: none)
   bool y_prev_valid = false;
 };
@@ -93,6 +112,7 @@ enum LifecycleEvent : std::uint32_t {
   kLifeLeft = 1u << 1,        ///< the row leaves it this cycle
   kLifeLost = 1u << 2,        ///< declared lost this cycle
   kLifeHoldFailed = 1u << 3,  ///< lost for hold_time and still moving
+  kLifeReapproached = 1u << 4,  ///< lost, held for hold_time: approached again (reapproach_speed)
 };
 
 /// The rows of a contact in this phase are in the contact space (force controlled).
