@@ -220,7 +220,7 @@ void ClosedLoop::setFaults(std::vector<EncoderFault> encoders, std::vector<int> 
 }
 
 void ClosedLoop::setLifecycleSchedule(const std::string& name, long k_approach, double speed, long k_release,
-                                      double reapproach_after) {
+                                      double reapproach_after, double return_time) {
   const int c = ctrl_.contactIndex(name);  // throws on an unknown name
   const ContactLifecycle& p = ctrl_.contacts()[c].lifecycle;
   require(p.enabled, "contact '" + name + "' has no life cycle (set_contact_lifecycle)");
@@ -229,10 +229,14 @@ void ClosedLoop::setLifecycleSchedule(const std::string& name, long k_approach, 
           "contact '" + name + "': approach speed must lie in (0, max_approach_speed = " +
               std::to_string(p.max_approach_speed) + "] m/s");
   require(std::isfinite(reapproach_after), "contact '" + name + "': reapproach_after must be finite");
+  require(std::isfinite(return_time) && return_time >= 0.0, "contact '" + name + "': return_time must be finite and >= 0");
+  require(return_time == 0.0 || nq_ == nv_, "contact '" + name + "': return_time needs a fixed base (nq = nv)");
   for (const Schedule& s : schedules_) require(s.index != c, "contact '" + name + "' already has a schedule");
   Schedule s;
   s.name = name, s.index = c, s.k_approach = k_approach, s.k_release = k_release, s.speed = speed;
   s.reapproach_after = reapproach_after;
+  s.return_time = return_time;
+  s.q_from = s.q_to = s.q_ref = Eigen::VectorXd::Zero(nq_);
   schedules_.push_back(std::move(s));
 }
 
@@ -357,8 +361,22 @@ bool ClosedLoop::cycle(long k, Outcome& out) {
       fa[j] = (k >= windows_[j].first && k < windows_[j].second) ? 1.0 : 0.0;
   }
   // life-cycle schedule: approach / release / re-approach after a held loss (between cycles)
-  for (const Schedule& sc : schedules_) {
+  for (Schedule& sc : schedules_) {
     const ContactPhase ph = ctrl_.contactState(sc.index).life.phase;
+    // the released row left in the last cycle: the posture's reference starts at the pose now
+    if (sc.return_time > 0.0 && sc.prev == ContactPhase::Releasing && ph == ContactPhase::Free) {
+      sc.k_left = k;
+      for (int j = 0; j < nq_; ++j) sc.q_from[j] = qi[j];
+      sc.q_to = ctrl_.posture();
+    }
+    sc.prev = ph;
+    if (sc.k_left >= 0) {
+      const double a = std::min((k - sc.k_left) * ctrl_.contacts()[sc.index].lifecycle.period / sc.return_time, 1.0);
+      const double w = a * a * (3.0 - 2.0 * a);
+      sc.q_ref = sc.q_from + w * (sc.q_to - sc.q_from);
+      ctrl_.setPosture(sc.q_ref, ctrl_.postureKp(), ctrl_.model().posture_kd);
+      if (a >= 1.0) sc.k_left = -1;
+    }
     const bool released = sc.k_release >= 0 && k >= sc.k_release;
     if (k == sc.k_release) {
       ctrl_.release(sc.name);

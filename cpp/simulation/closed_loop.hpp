@@ -13,7 +13,10 @@
 // calls approach() / release() at scheduled cycles, and approach() again once a lost contact has
 // been held for a set time (re-contact), before that cycle's update; contact_phase logs each
 // contact's phase after the update, f_desired_applied the force its controller was handed,
-// torque_scaling the torque limits' factors (contact, task, posture).
+// torque_scaling the torque limits' factors (contact, task, posture). With a return_time, once a
+// released row has left the posture's reference moves from the pose then to the one it had, along
+// a smooth step (3 s^2 - 2 s^3) over return_time: the freed DOF returns without the step of the
+// posture's PD (2 cm x kp), which shook the other contacts (1.0 N on make_contact's board).
 // Faults (setFaults, faults.hpp): encoder noise / quantisation on the q, q_dot the controller
 // sees (logged as q_input / qd_input; q / qd stay MuJoCo's), servo jitter (the period's physics
 // steps vary, t_servo logs the instant), and per fault whether it is active (fault_active).
@@ -99,7 +102,7 @@ class ClosedLoop {
   /// or the release is due.  Throws std::invalid_argument on an unknown / unmanaged contact or a
   /// speed the controller would refuse.
   void setLifecycleSchedule(const std::string& name, long k_approach, double speed, long k_release,
-                            double reapproach_after);
+                            double reapproach_after, double return_time = 0.0);
 
   /// Cycles k0 .. k1 - 1 (0 <= k0 <= k1 <= n_steps; every log set).  Stops at the first
   /// divergence.  Throws std::invalid_argument on bad arguments (before any cycle), and lets a
@@ -138,6 +141,10 @@ class ClosedLoop {
     int index = -1;
     long k_approach = -1, k_release = -1;
     double speed = 0.0, reapproach_after = -1.0;
+    double return_time = 0.0;  // > 0: after the release leaves, the posture's reference ramps back
+    ContactPhase prev = ContactPhase::Free;
+    long k_left = -1;          // cycle the released row left (the ramp's start); -1: no ramp
+    Eigen::VectorXd q_from, q_to, q_ref;
   };
   std::vector<Schedule> schedules_;
   Log* logByName(const std::string& name);

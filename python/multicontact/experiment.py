@@ -203,7 +203,7 @@ class Experiment:
             if c.lifecycle:
                 k_rel = -1 if c.release_at is None else int(round(c.release_at / H))
                 loop.set_lifecycle_schedule(c.name, int(round(c.approach_at / H)), c.approach_speed, k_rel,
-                                            c.hold_time if c.reapproach else -1.0)
+                                            c.hold_time if c.reapproach else -1.0, c.return_time)
 
     def _root_body(self) -> int:
         """MuJoCo id of the robot's root body (the child of the world its first joint hangs from)."""
