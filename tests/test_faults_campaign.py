@@ -56,7 +56,7 @@ def test_cases_on_dask_and_in_process_agree_with_their_references(tmp_path):
     assert again["new"] == 0 and again["skipped"] == 3  # resumed: the cases are in the table
     for x, y in zip(a["rows"], b["rows"]):
         for k in ("case", "status", "max_tau", "status_seen", "ok_beyond_limits", "error_after", "error_reference",
-                  "recovered"):
+                  "paired_after", "recovered", "recovered_unpaired"):
             vx, vy = x.get(k), y.get(k)
             assert (vx == vy) or (isinstance(vx, float) and math.isnan(vx) and math.isnan(vy)), (k, vx, vy)
     rows = {r["case"]: r for r in b["rows"]}
@@ -97,6 +97,14 @@ def test_fault_metrics_on_a_made_up_log():
     assert r["error_after"] == pytest.approx(0.6) and r["error_reference"] == pytest.approx(0.1)
     assert r["recovered"] == 1.0 and r["status_seen"] == "|".join(status_names(1)) == "NON_FINITE_STATE"
     assert fault_metrics(L, Sc(), reference=ref, diverged=True)["recovered"] == 0.0
+    # paired, per contact: 0.3 - 0.1 and -0.6 - 0.1
+    assert r["paired_after"] == pytest.approx(0.7) and r["recovered_unpaired"] == 1.0
+    # the worst contacts differ (here contact 1 is 2.5 N off, the reference's contact 0 2.6 N on a command
+    # edge): the unpaired errors agree within 0.1 N, the forces differ by 2.6 N per contact
+    run = dict(L, f_true=fd + np.where(t[:, None] > 1.5, [0.0, 2.5], 0.0))
+    edge = dict(L, f_true=fd + np.where(t[:, None] > 1.5, [2.6, 0.0], 0.0))
+    r = fault_metrics(run, Sc(), reference=edge)
+    assert r["recovered_unpaired"] == 1.0 and r["paired_after"] == pytest.approx(2.6) and r["recovered"] == 0.0
     assert math.isnan(fault_metrics(L, Sc())["ok_beyond_limits"])
     assert status_names(1 << 40) == ["bit40"]  # a bit a newer controller adds is still shown
 

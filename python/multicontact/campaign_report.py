@@ -188,20 +188,23 @@ def case_table(campaign, rows: list[dict]) -> list[str]:
     lim = campaign.report.get("tau_limit")
     lines = ["## Cases", "",
              "Force error: the largest |mean(f_true - f_desired)| over the contacts in a 0.2 s window 1 s after "
-             "the case's faults end, and in the same window of the case without its faults (its steady state); "
-             "recovered: within 1 N of it. OK beyond limits: cycles with status 0 and some |tau_j| above "
+             "the case's faults end, and in the same window of the case without its faults (its steady state). "
+             "Paired: the largest |mean(f_true - f_true without the faults)| over the contacts in that window, per "
+             "contact (same commands, same seeds); recovered: paired within 1 N (in brackets the unpaired "
+             "reading: the two errors within 1 N). OK beyond limits: cycles with status 0 and some |tau_j| above "
              + (f"`tau_limit` = {lim} N m" if lim else "a limit (none given: `[report] tau_limit`)") + ".", "",
              "| case | seed | status | diverged at [s] | max abs tau [N m] | status bits seen | OK cycles beyond "
-             "limits | force error after / reference [N] | recovered | safe stop |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "limits | force error after / reference [N] | paired [N] | recovered | safe stop |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ss = _f(r, "safe_stop")
         lines.append(f"| {r.get('case', '')} | {r.get('seed')} | {r.get('status')} | "
                      f"{_fmt(_f(r, 'diverged_at'), '.3f')} | "
                      f"{_fmt(_f(r, 'max_tau'), '.3g')} | {r.get('status_seen') or '-'} | "
                      f"{_fmt(_f(r, 'ok_beyond_limits'), '.0f')} | {_fmt(_f(r, 'error_after'))} / "
-                     f"{_fmt(_f(r, 'error_reference'))} | "
-                     f"{ {1.0: 'yes', 0.0: 'no'}.get(_f(r, 'recovered'), '-') } | "
+                     f"{_fmt(_f(r, 'error_reference'))} | {_fmt(_f(r, 'paired_after'))} | "
+                     f"{ {1.0: 'yes', 0.0: 'no'}.get(_f(r, 'recovered'), '-') } "
+                     f"({ {1.0: 'yes', 0.0: 'no'}.get(_f(r, 'recovered_unpaired'), '-') }) | "
                      f"{'n/a (no safe-stop bit)' if math.isnan(ss) else ('yes' if ss else 'no')} |")
     lines.append("")
     return lines

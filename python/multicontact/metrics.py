@@ -311,7 +311,27 @@ def _others_change(L: dict, j: int, k: int, fs: np.ndarray, dt: float) -> dict:
     return out
 
 
-def lifecycle_metrics(L: dict) -> dict:
+def _others_paired(L: dict, L0: dict, j: int, k: int, dt: float) -> tuple[dict, dict]:
+    """The event's effect on the other contacts, paired: d = smoothed true force of this run minus
+    that of ``L0`` (the same scene and seeds without the event's cause); per other contact in contact
+    (as in _others_change) the largest |d - mean(d over BASELINE_WINDOW before k)| within
+    COUPLING_WINDOW after k, and the largest |d| over the baseline (~0 unless the loop is chaotic or
+    the cause acted before the event, e.g. the approach before a touch)."""
+    ph = np.asarray(L["contact_phase"])
+    names = [str(x) for x in L["contact_names"]]
+    n = min(len(L["t"]), len(L0["t"]))
+    k0, k1 = k - int(round(BASELINE_WINDOW / dt)), min(n, k + int(round(COUPLING_WINDOW / dt)))
+    change, before = {}, {}
+    for o, name in enumerate(names):
+        if o == j or k0 < 0 or k >= n or not np.all((ph[k0:k1, o] == -1) | (ph[k0:k1, o] == LOADED)):
+            continue
+        d = smooth(np.asarray(L["f_true"])[:n, o]) - smooth(np.asarray(L0["f_true"])[:n, o])
+        change[name] = float(np.max(np.abs(d[k:k1] - np.mean(d[k0:k]))))
+        before[name] = float(np.max(np.abs(d[k0:k])))
+    return change, before
+
+
+def lifecycle_metrics(L: dict, paired=None) -> dict:
     """Per contact under a life cycle (``contact_phase`` >= 0), its events:
 
     * ``detections``: each approach that ended in a touch: ``delay_periods`` (cycles from the first
@@ -320,10 +340,14 @@ def lifecycle_metrics(L: dict) -> dict:
       touch, before a release or a loss) and ``peak_ratio`` (over the command then), ``others``
       (the other contacts' largest change when it joined, N);
     * ``losses``: each loss: ``delay_periods`` (cycles from the true force falling below
-      loss_fraction x the desired force, for good, to the cycle that declared it lost; NaN: it had
-      not fallen, e.g. lost by moving away), ``others`` (N), ``remade`` (loaded again later);
+      loss_fraction x the desired force of that cycle, for good, to the cycle that declared it lost; NaN:
+      it had not fallen, e.g. lost by moving away, or a fading force caught by the fast test), ``others``
+      (N), ``remade`` (loaded again later);
     * ``releases``: each release that ended free: ``others`` (N);
-    * ``phase_time``: seconds spent in each phase."""
+    * ``phase_time``: seconds spent in each phase.
+    ``paired(kind, contact, t)`` (optional: "join" / "loss" / "release", the contact's name, the event's
+    time) returns the log of the same scene without the event's cause, or None; each event then also has
+    ``others_paired`` and ``others_paired_before`` (_others_paired: what the event causes)."""
     if "contact_phase" not in L or not len(L["t"]):
         return {}
     t = np.asarray(L["t"])
@@ -341,6 +365,11 @@ def lifecycle_metrics(L: dict) -> dict:
         if not (p >= 0).any():
             continue
         det, loss, rel = [], [], []
+
+        def _pair(ev, kind, k, j=j, n=n):
+            L0 = paired(kind, n, float(t[k])) if paired is not None else None
+            if L0 is not None:
+                ev["others_paired"], ev["others_paired_before"] = _others_paired(L, L0, j, k, dt)
         prev = np.concatenate([[p[0]], p[:-1]])
         for k in np.where((p == TOUCHING) & (prev == APPROACHING))[0]:
             k_app = k - 1
@@ -357,19 +386,23 @@ def lifecycle_metrics(L: dict) -> dict:
                                                             float("nan")),
                         "first_peak": peak, "command": cmd, "peak_ratio": peak / cmd if cmd > 0 else float("nan"),
                         "others": _others_change(L, j, int(k), fs, dt)})
+            _pair(det[-1], "join", int(k))
         for k in np.where((p == LOST) & (prev != LOST))[0]:
             k_l = k - 1
             while k_l > 0 and p[k_l - 1] == LOADED:
                 k_l -= 1
             frac = float(L["loss_fraction"][j]) if "loss_fraction" in L else 0.2
-            level = frac * fda[k_l:k + 1, j].max(initial=0.0)
+            # per sample the desired force then (a square's 15 N is not 5 N's); at the loss the one before
+            level = frac * np.r_[fda[k_l:k, j], fda[max(k - 1, 0), j]]
             held = np.where(ft[k_l:k + 1, j] >= level)[0]  # the force's last sample at or above the level
             k_gone = k_l + int(held[-1]) + 1 if held.size and k_l + int(held[-1]) < k else None
             loss.append({"t": float(t[k]), "delay_periods": (int(k - k_gone) if k_gone is not None else float("nan")),
                          "others": _others_change(L, j, int(k), fs, dt),
                          "remade": bool((p[k:] == LOADED).any())})
+            _pair(loss[-1], "loss", int(k))
         for k in np.where((p == FREE) & (prev == RELEASING))[0]:
             rel.append({"t": float(t[k]), "others": _others_change(L, j, int(k), fs, dt)})
+            _pair(rel[-1], "release", int(k))
         names_ph = ("free", "approaching", "touching", "loaded", "releasing", "lost")
         out[n] = {"detections": det, "losses": loss, "releases": rel,
                   "phase_time": {names_ph[i]: float(np.count_nonzero(p == i) * dt) for i in range(6)}}
@@ -424,6 +457,20 @@ def window_force_error(L: dict, t_mid: float, half: float = RECOVERY_WINDOW / 2)
     return float(np.max(np.abs(e.mean(axis=0))))
 
 
+def paired_force_difference(L: dict, ref: dict, t_mid: float, half: float = RECOVERY_WINDOW / 2) -> float:
+    """The largest |mean(f_true - f_true of ``ref``)| over the contacts in [t_mid - half, t_mid + half]:
+    per contact, the run against the same case without its faults (same commands, same seeds); NaN if
+    either log does not reach the window."""
+    out = []
+    for X in (L, ref):
+        t = np.asarray(X["t"])
+        if t[-1] < t_mid + half - 1e-9:
+            return float("nan")
+        sel = (t >= t_mid - half) & (t < t_mid + half)
+        out.append(np.asarray(X["f_true"])[sel].mean(axis=0))
+    return float(np.max(np.abs(out[0] - out[1])))
+
+
 def fault_end(sc) -> float | None:
     """When the scenario's faults are over: the latest finite window end (a start gap: 0); None
     without a fault or if one lasts to the end."""
@@ -440,7 +487,10 @@ def fault_metrics(L: dict, sc, tau_limit=None, reference: dict | None = None, di
     without limits), ``safe_stop`` (a status bit named *SAFE* seen: 1 / 0; NaN if the controller has
     none), ``fault_end`` [s], ``error_after`` (window_force_error RECOVERY_DELAY after the fault's end)
     and ``error_reference`` (the same window of ``reference``, the run without the faults: its
-    steady state) and ``recovered`` (|error_after - error_reference| <= 1 N and not ``diverged``)."""
+    steady state), ``paired_after`` (paired_force_difference there: per contact, this run's force against
+    the reference's) and ``recovered`` (``paired_after`` <= 1 N and not ``diverged``), ``recovered_unpaired``
+    (|error_after - error_reference| <= 1 N: it compares the worst contact of each run, not necessarily
+    the same one, and a window on a command edge reads the edge's transient in both)."""
     import multicontact as mc
     tau = np.asarray(L["tau"])
     st = np.asarray(L["status"]).astype(np.int64)
@@ -460,12 +510,16 @@ def fault_metrics(L: dict, sc, tau_limit=None, reference: dict | None = None, di
         r["error_after"] = window_force_error(L, te + RECOVERY_DELAY)
         r["error_reference"] = (window_force_error(reference, te + RECOVERY_DELAY) if reference is not None
                                 else float("nan"))
+        r["paired_after"] = (paired_force_difference(L, reference, te + RECOVERY_DELAY) if reference is not None
+                             else float("nan"))
         if diverged or not np.isfinite(r["error_after"]):  # diverged (before or after)
-            r["recovered"] = 0.0
+            r["recovered"] = r["recovered_unpaired"] = 0.0
         elif not np.isfinite(r["error_reference"]):
-            r["recovered"] = float("nan")
+            r["recovered"] = r["recovered_unpaired"] = float("nan")
         else:
-            r["recovered"] = float(abs(r["error_after"] - r["error_reference"]) <= 1.0)
+            r["recovered"] = float(r["paired_after"] <= 1.0)
+            r["recovered_unpaired"] = float(abs(r["error_after"] - r["error_reference"]) <= 1.0)
     else:
-        r["error_after"] = r["error_reference"] = r["recovered"] = float("nan")
+        r["error_after"] = r["error_reference"] = r["paired_after"] = float("nan")
+        r["recovered"] = r["recovered_unpaired"] = float("nan")
     return r
