@@ -403,3 +403,22 @@ def test_the_life_cycle_reapproaches_a_held_loss_by_itself():
         c.set_contact_lifecycle("tip", reapproach_speed=0.5)
     with pytest.raises(ValueError, match="fast_loss_fraction must lie in"):
         c.set_contact_lifecycle("tip", fast_loss_fraction=1.0)
+
+
+def test_an_approach_that_finds_no_surface_times_out_into_the_safe_stop():
+    """approach_timeout 0.3 s, the surface 5 cm away at 2 cm/s: no touch by then, so the controller enters
+    its safe stop ("approach_failed") in the cycle the timeout ends; without a timeout it keeps approaching."""
+    c = controller(approach_timeout=0.3)
+    loop = Loop(c, gap=0.05)
+    c.approach("tip", 0.02)
+    loop.run(0.5)
+    stop = loop.series("status") & mc.Status.SAFE_STOP
+    k = int(np.argmax(stop != 0))
+    assert stop[k] and k * H == pytest.approx(0.3, abs=H + 1e-9)
+    assert c.safe_stop and c.safe_stop_reason == ["approach_failed"]
+    assert all(e["phase"] == Ph.APPROACHING for e in loop.log)
+    c = controller()
+    loop = Loop(c, gap=0.05)
+    c.approach("tip", 0.02)
+    loop.run(0.5)
+    assert not c.safe_stop and c.contact_phase("tip") == Ph.APPROACHING

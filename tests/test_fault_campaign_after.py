@@ -74,7 +74,7 @@ def test_without_the_protections_the_retracting_table_commands_huge_torques(camp
     import copy
     c = copy.deepcopy(campaign)
     for k in ("robot.torque_limits", "contacts.*.lifecycle", "contacts.*.approach_speed", "contacts.*.approach_gain",
-              "contacts.*.loss_fraction"):
+              "contacts.*.loss_fraction", "contacts.*.approach_timeout"):
         c.base.pop(k)
     run, sc = _run(c, "table_retracts_20mm")
     assert sc.robot.torque_limits == "none" and not any(x.lifecycle for x in sc.contacts)

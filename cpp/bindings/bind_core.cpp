@@ -275,6 +275,7 @@ void bind_core(nb::module_& m) {
       .def_rw("fast_loss_fraction", &ContactLifecycle::fast_loss_fraction)
       .def_rw("loss_confirm_speed", &ContactLifecycle::loss_confirm_speed)
       .def_rw("reapproach_speed", &ContactLifecycle::reapproach_speed)
+      .def_rw("approach_timeout", &ContactLifecycle::approach_timeout)
       .def_prop_ro("touch_threshold", [](const ContactLifecycle& p) { return touchThreshold(p); },
                    "k_sigma sqrt(noise_variance) [N]");
 
@@ -732,6 +733,7 @@ void bind_core(nb::module_& m) {
         if (r & kSafeStopRequested) n.push_back("requested");
         if (r & kSafeStopHoldFailed) n.push_back("hold_failed");
         if (r & kSafeStopSensorFault) n.push_back("sensor_fault");
+        if (r & kSafeStopApproachFailed) n.push_back("approach_failed");
         return n;
       });
 }

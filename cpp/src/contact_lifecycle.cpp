@@ -45,6 +45,7 @@ void validateLifecycle(const std::string& c, const ContactLifecycle& p) {
   };
   nonneg(p.loss_confirm_speed, "loss_confirm_speed");
   nonneg(p.reapproach_speed, "reapproach_speed");
+  nonneg(p.approach_timeout, "approach_timeout");
   if (!(p.fast_loss_fraction >= 0 && p.fast_loss_fraction < 1))
     throw std::invalid_argument("contact '" + c + "': life cycle fast_loss_fraction must lie in [0, 1) (0: off)");
   if (p.reapproach_speed > p.max_approach_speed)
@@ -84,6 +85,8 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
         s.f_slow = mean;
         s.y_slow = mean;
         ev |= kLifeJoined;
+      } else if (p.approach_timeout > 0 && s.t >= p.approach_timeout) {
+        ev |= kLifeApproachFailed;
       }
       break;
     case ContactPhase::Touching:

@@ -195,6 +195,7 @@ void stepLifecycles(const ControllerModel& model, ControllerData& d, const Eigen
       for (auto& fc : st.force)
         if (fc) fc->reset(f_measured(row));
     if (ev & kLifeHoldFailed) enterSafeStop(d, kSafeStopHoldFailed);
+    if (ev & kLifeApproachFailed) enterSafeStop(d, kSafeStopApproachFailed);
     if (st.life.phase == ContactPhase::Lost) d.status |= kContactLost;
   }
 }

@@ -41,7 +41,7 @@ import numpy as np
 
 from multicontact._core import ContactLifecycle as _Lifecycle
 #: life-cycle keys that may be 0 (the others must be > 0)
-_LIFE_NONNEG = ("touch_speed_tol", "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed")
+_LIFE_NONNEG = ("touch_speed_tol", "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout")
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 
@@ -316,12 +316,14 @@ CONTACT = _keys(
                        "y - k_sigma sigma), y the reading low-passed over 5 periods, while not moving away (0: off)"),
                       ("loss_confirm_speed", "m/s", "the fast loss test needs v_n >= -this (not moving away)"),
                       ("reapproach_speed", "m/s", "> 0: the controller approaches a lost contact held for hold_time "
-                       "again itself, at this speed (0: off; the loop's `reapproach` is the other way)"))),
+                       "again itself, at this speed (0: off; the loop's `reapproach` is the other way)"),
+                      ("approach_timeout", "s", "> 0: an approach without a touch after this long enters the safe stop "
+                       "(0: no bound)"))),
 )
 #: the CONTACT keys that are ContactLifecycle fields (handed to Controller.set_contact_lifecycle)
 LIFECYCLE_PARAMS = ("k_sigma", "touch_speed_tol", "approach_gain", "max_approach_speed", "ramp_time", "release_time",
                     "loss_fraction", "loss_speed", "max_normal_speed", "normal_damping", "hold_time", "hold_speed",
-                    "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed")
+                    "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout")
 TASK = _keys(
     Key("name", "string", None, doc="task name (default task<i>)"),
     Key("type", "choice", REQUIRED, choices=("orientation", "point", "joint", "com"),

@@ -83,6 +83,10 @@ struct ContactLifecycle {
   /// > 0: a lost contact held still (|v_n| <= hold_speed) for hold_time is approached again at this
   /// speed by the life cycle itself [m/s]; 0: it stays lost until approach() / release()
   double reapproach_speed = 0.0;
+  /// > 0: an approach that has not touched after this long failed (the controller's safe stop) [s];
+  /// 0: no bound. A guarded move must not run on into whatever the pose reaches (campaign: a table 50 mm
+  /// farther than assumed drove the PUMA's wrist into its singularity, q5 -> 0, and stalled there)
+  double approach_timeout = 0.0;
 };
 
 /// Throws std::invalid_argument naming the contact and the parameter (non-finite, <= 0,
@@ -113,6 +117,7 @@ enum LifecycleEvent : std::uint32_t {
   kLifeLost = 1u << 2,        ///< declared lost this cycle
   kLifeHoldFailed = 1u << 3,  ///< lost for hold_time and still moving
   kLifeReapproached = 1u << 4,  ///< lost, held for hold_time: approached again (reapproach_speed)
+  kLifeApproachFailed = 1u << 5,  ///< approaching for approach_timeout without a touch
 };
 
 /// The rows of a contact in this phase are in the contact space (force controlled).

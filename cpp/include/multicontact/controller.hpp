@@ -80,6 +80,7 @@ enum SafeStopReason : std::uint32_t {
   kSafeStopRequested = 1u << 0,   ///< Controller::requestSafeStop
   kSafeStopHoldFailed = 1u << 1,  ///< a lost contact kept moving after its hold time
   kSafeStopSensorFault = 1u << 2, ///< a sensor fault lasted sensor_fault_cycles cycles
+  kSafeStopApproachFailed = 1u << 3, ///< a guarded approach found no surface within its approach_timeout
 };
 
 /// Handles returned by the add_* calls; valid until the item is removed.
