@@ -374,6 +374,15 @@ def test_no_false_fast_loss_in_noise_steps_and_a_push():
     vn, f = loop.series("vn")[k0:], loop.series("f")[k0:]
     assert np.any((vn < -c.contact_lifecycle("tip").loss_speed) & (f > 5.0))  # pushed away, harder than commanded
     assert not any(e["phase"] == Ph.LOST for e in loop.log[k0:])
+    # one absurd sample (1e160 N, finite) must not make the next, normal readings a fall (y_slow rises by
+    # at most k sigma a cycle)
+    c, loop = _loaded(seed=8, loss_fraction=0.1)
+    for y in (1e160, None, None, None, None):
+        if y is None:
+            loop.step(5.0)
+        else:
+            c.update(loop.q, loop.v, np.array([y]), np.array([5.0]))
+    assert c.contact_phase("tip") == Ph.LOADED
 
 
 def test_the_life_cycle_reapproaches_a_held_loss_by_itself():

@@ -101,7 +101,8 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
       // the reading low-passed over a few periods: a controlled unloading (a commanded step down, a
       // returning surface pushed back) falls slower than it follows, a vanished force faster
       const double tau_y = kFastLossPeriods * p.period;
-      if (y_ok) s.y_slow += p.period / (tau_y + p.period) * (mean - s.y_slow);
+      // (rising by at most k sigma a cycle: one spike, 1e160 N, must not make the next reading a "fall")
+      if (y_ok) s.y_slow += p.period / (tau_y + p.period) * (std::min(mean, s.y_slow + thr) - s.y_slow);
       break;
     }
     case ContactPhase::Releasing: {
