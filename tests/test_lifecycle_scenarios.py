@@ -86,7 +86,7 @@ def test_make_contact_detects_loads_releases_and_returns(make_contact):
     assert np.all(L["f_desired_applied"][p == FREE, 0] == 0.0)
     # released: free, no force, the posture brings the tool back up to its start height
     assert np.all(L["f_true"][t > 4.0, 0] == 0.0)
-    assert abs(z[-1] - z[0]) < 1e-3, (z[0], z[-1])
+    assert abs(z[-1] - z[0]) < 5e-4, (z[0], z[-1])  # 0.32 mm (the posture's reference ramped over return_time)
 
 
 def test_lose_contact_declares_holds_reapproaches_and_remakes(lose_contact):
