@@ -12,7 +12,328 @@ void RobustInverseWorkspace::resize(int n) {
   C.setZero(n, n);
   L.setZero(n, n);
   V.setZero(n, n);
+  const int k = std::min(n, kTridiagonalEigenRows);
+  u0.setZero(k);
+  u1.setZero(k);
+  u2.setZero(k);
+  l.setZero(k);
+  swap.setZero(k);
+  b.setZero(k);
+  W.setZero(n, n);
+  group.setZero(n);
+  first.setZero(n);
+  count.setZero(n);
 }
+
+namespace {
+
+using SmallMatrix = RobustInverseWorkspace::SmallMatrix;
+
+// LU with partial pivoting of T - sigma I, T symmetric tridiagonal (diagonal d, off-diagonal
+// e), n > 0: U has two super-diagonals (u1, u2; u0 holds the reciprocal pivots). A pivot below pivmin is set to pivmin
+// (keeping its sign): inverse iteration wants T - sigma I nearly singular, not singular.
+void factorShifted(const double* d, const double* e, int n, double sigma, double pivmin,
+                   RobustInverseWorkspace& ws) {
+  double a = d[0] - sigma, b = n > 1 ? e[0] : 0.0;
+  for (int i = 0; i + 1 < n; ++i) {
+    const double c = e[i], dn = d[i + 1] - sigma, en = i + 2 < n ? e[i + 1] : 0.0;
+    if (std::abs(a) >= std::abs(c)) {  // keep row i
+      if (std::abs(a) < pivmin) a = a < 0 ? -pivmin : pivmin;
+      const double li = c / a;
+      ws.u0(i) = a, ws.u1(i) = b, ws.u2(i) = 0.0, ws.l(i) = li, ws.swap(i) = 0.0;
+      a = dn - li * b;
+      b = en;
+    } else {  // exchange rows i and i + 1
+      const double li = a / c;
+      ws.u0(i) = c, ws.u1(i) = dn, ws.u2(i) = en, ws.l(i) = li, ws.swap(i) = 1.0;
+      a = b - li * dn;
+      b = -li * en;
+    }
+  }
+  if (std::abs(a) < pivmin) a = a < 0 ? -pivmin : pivmin;
+  ws.u0(n - 1) = a;
+  for (int i = 0; i < n; ++i) ws.u0(i) = 1.0 / ws.u0(i);  // the solves multiply
+}
+
+// x <- (T - sigma I)^-1 x with the factorisation above.
+void solveShifted(int n, const RobustInverseWorkspace& ws, double* x) {
+  const double *u0 = ws.u0.data(), *u1 = ws.u1.data(), *u2 = ws.u2.data(), *l = ws.l.data(), *sw = ws.swap.data();
+  for (int i = 0; i + 1 < n; ++i) {  // branch-free row exchange
+    const double a = x[i], b = x[i + 1];
+    const double top = sw[i] != 0.0 ? b : a, bottom = sw[i] != 0.0 ? a : b;
+    x[i] = top;
+    x[i + 1] = bottom - l[i] * top;
+  }
+  x[n - 1] *= u0[n - 1];
+  if (n > 1) x[n - 2] = (x[n - 2] - u1[n - 2] * x[n - 1]) * u0[n - 2];
+  for (int i = n - 3; i >= 0; --i) x[i] = (x[i] - u1[i] * x[i + 1] - u2[i] * x[i + 2]) * u0[i];
+}
+
+// Columns of X (n x k): the eigenvectors of T for the ascending eigenvalues lam[0 .. k-1],
+// by inverse iteration (three solves from a fixed pseudo-random start, as LAPACK's dstein
+// does it); eigenvalues closer than 1e-3 |T|_1 to the previous one form a cluster, whose
+// vectors are orthogonalised against each other after every solve.
+void tridiagonalEigenvectors(const double* d, const double* e, int n, const double* lam, int k,
+                             Eigen::Ref<Eigen::MatrixXd> X, RobustInverseWorkspace& ws) {
+  double tnorm = 0.0;
+  for (int i = 0; i < n; ++i)
+    tnorm = std::max(tnorm, std::abs(d[i]) + (i > 0 ? std::abs(e[i - 1]) : 0.0) + (i + 1 < n ? std::abs(e[i]) : 0.0));
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double pivmin = std::max(eps * tnorm, std::numeric_limits<double>::min());
+  const double ortol = 1e-3 * tnorm;
+  int cluster = 0;  // first column of the current cluster
+  double sigma = 0.0;
+  std::uint64_t seed = 0x9E3779B97F4A7C15ull;
+  for (int j = 0; j < k; ++j) {
+    double shift = lam[j];
+    if (j > 0 && lam[j] - lam[j - 1] < ortol) {
+      shift = std::max(shift, sigma + 10.0 * eps * std::abs(lam[j]));  // dstein's perturbation
+    } else {
+      cluster = j;
+    }
+    sigma = shift;
+    factorShifted(d, e, n, sigma, pivmin, ws);
+    double* x = X.col(j).data();
+    for (int i = 0; i < n; ++i) {  // xorshift: deterministic, roughly uniform in [-1, 1]
+      seed ^= seed << 13, seed ^= seed >> 7, seed ^= seed << 17;
+      x[i] = static_cast<double>(seed >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+    }
+    for (int it = 0; it < 3; ++it) {
+      solveShifted(n, ws, x);
+      for (int c = cluster; c < j; ++c) {  // plain loops: tiny vectors, many of them
+        const double* y = X.col(c).data();
+        double dot = 0.0;
+        for (int i = 0; i < n; ++i) dot += x[i] * y[i];
+        for (int i = 0; i < n; ++i) x[i] -= dot * y[i];
+      }
+      double norm = 0.0;
+      for (int i = 0; i < n; ++i) norm += x[i] * x[i];
+      norm = std::sqrt(norm);
+      if (!(norm > 0.0) || !std::isfinite(norm)) {  // cannot happen for finite T; keep a unit vector
+        for (int i = 0; i < n; ++i) x[i] = 0.0;
+        x[j % n] = 1.0;
+        break;
+      }
+      for (int i = 0; i < n; ++i) x[i] /= norm;
+    }
+  }
+}
+
+// X <- Q X, Q = H_0 ... H_{n-2} of the tridiagonalisation (H_i = I - h_i v_i v_i^T, v_i = 1 at
+// i + 1 and the matrix's column i below it).
+void applyQ(const SmallMatrix& packed, const Eigen::Ref<const Eigen::VectorXd>& h, int n,
+            Eigen::Ref<Eigen::MatrixXd> X) {
+  for (int i = n - 2; i >= 0; --i) {
+    const double hi = h(i);
+    if (hi == 0.0) continue;
+    const double* v = packed.col(i).data();  // v[i + 1] = 1 implied
+    for (Eigen::Index j = 0; j < X.cols(); ++j) {
+      double* x = X.col(j).data();
+      double w = x[i + 1];
+      for (int r = i + 2; r < n; ++r) w += v[r] * x[r];
+      w *= hi;
+      x[i + 1] -= w;
+      for (int r = i + 2; r < n; ++r) x[r] -= w * v[r];
+    }
+  }
+}
+
+// Number of eigenvalues of T (diagonal d, off-diagonal e) below x: negative pivots of the
+// LDL^T factorisation of T - x I (Sturm count).
+int sturmCount(const double* d, const double* e, int n, double x) {
+  int count = 0;
+  double q = d[0] - x;
+  const double tiny = std::numeric_limits<double>::min();
+  for (int i = 0;; ++i) {
+    if (q == 0.0) q = -tiny;
+    count += q < 0.0;
+    if (i + 1 >= n) break;
+    q = d[i + 1] - x - e[i] * e[i] / q;
+  }
+  return count;
+}
+
+// G = C^-1 when every eigenvalue of C is >= t (then the damped inverse is the exact one):
+// Cholesky, and trace(C^-1) <= 1 / t as the test (1 / e_min <= trace(C^-1)). False otherwise.
+bool exactInverse(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
+                  RobustInverseWorkspace& ws, double t) {
+  const int m = static_cast<int>(C.rows());
+  auto Lt = ws.L.topLeftCorner(m, m);  // L^T in the upper half
+  for (int k = 0; k < m; ++k) {
+    const double p = C(k, k) - Lt.col(k).head(k).squaredNorm();
+    if (!(p >= t)) return false;
+    const double lkk = std::sqrt(p);
+    Lt(k, k) = lkk;
+    for (int i = k + 1; i < m; ++i) Lt(k, i) = (C(i, k) - Lt.col(i).head(k).dot(Lt.col(k).head(k))) / lkk;
+  }
+  auto Linv = ws.V.topLeftCorner(m, m);
+  double trace_inv = 0.0;
+  for (int j = 0; j < m; ++j) {
+    Linv(j, j) = 1.0 / Lt(j, j);
+    for (int i = j + 1; i < m; ++i)
+      Linv(i, j) = -Lt.col(i).segment(j, i - j).dot(Linv.col(j).segment(j, i - j)) / Lt(i, i);
+  }
+  for (int j = 0; j < m; ++j) trace_inv += Linv.col(j).tail(m - j).squaredNorm();
+  if (!(trace_inv * t <= 1.0)) return false;
+  for (int j = 0; j < m; ++j)
+    for (int i = j; i < m; ++i) G(i, j) = G(j, i) = Linv.col(i).tail(m - i).dot(Linv.col(j).tail(m - i));
+  return true;
+}
+
+// g(C) for the symmetric C (m x m) into G: the damped inverse's eigen path (see the header).
+// Returns the rank (eigenvalues >= t); emin, emax: the extreme eigenvalues, clamped at 0.
+int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
+                RobustInverseWorkspace& ws, double t, double& emin, double& emax) {
+  const int m = static_cast<int>(C.rows());
+  emax = 0.0, emin = std::numeric_limits<double>::infinity();
+  int rank = 0;
+  if (m <= kTridiagonalEigenRows) {
+    // C = Q T Q^T, eigenvalues of T (ascending), no vectors yet
+    ws.tri.compute(C);
+    ws.diag = ws.tri.diagonal();
+    ws.subdiag = ws.tri.subDiagonal();
+    // how many eigenvalues lie below t (Sturm count of T - t I, O(m)): with about as many
+    // on each side, the full decomposition of T is the cheaper one (measured, bench/)
+    const int below = sturmCount(ws.diag.data(), ws.subdiag.data(), m, t);
+    if (4 * std::min(below, m - below) >= m) {
+      ws.eigen.computeFromTridiagonal(ws.diag, ws.subdiag, Eigen::ComputeEigenvectors);
+      auto V = ws.V.topLeftCorner(m, m);
+      V = ws.eigen.eigenvectors();
+      applyQ(ws.tri.packedMatrix(), ws.tri.householderCoefficients(), m, V);
+      auto inv = ws.tmp.head(m);
+      for (int i = 0; i < m; ++i) {
+        const double e = std::max(ws.eigen.eigenvalues()(i), 0.0);
+        emax = std::max(emax, e);
+        emin = std::min(emin, e);
+        if (e >= t) {
+          inv(i) = 1.0 / e;
+          ++rank;
+        } else {
+          inv(i) = e / (t * t);
+        }
+      }
+      auto E = ws.L.topLeftCorner(m, m);
+      E = V * inv.asDiagonal();
+      G.noalias() = E * V.transpose();
+      for (int j = 0; j < m; ++j)  // exactly symmetric: the lower half
+        for (int i = j + 1; i < m; ++i) G(j, i) = G(i, j);
+      return rank;
+    }
+    ws.eigen.computeFromTridiagonal(ws.diag, ws.subdiag, Eigen::EigenvaluesOnly);
+    auto eig = ws.eig.head(m);
+    eig = ws.eigen.eigenvalues();
+    int small = 0;
+    for (int i = 0; i < m; ++i) {
+      const double e = std::max(eig(i), 0.0);
+      emax = std::max(emax, e);
+      emin = std::min(emin, e);
+      if (e >= t) ++rank; else ++small;
+    }
+    // the work of each formula (flops / m^2): vectors 2 k (back-transform) each, then
+    // small: H k, its Cholesky and inverse ~m, the correction 2 k; large: three projections
+    // 12 k and the sum 2 k
+    const bool use_large = 16 * rank < m + 5 * small;
+    const int first = use_large ? small : 0, k = use_large ? rank : small;
+    auto Vk = ws.V.topLeftCorner(m, k);
+    tridiagonalEigenvectors(ws.diag.data(), ws.subdiag.data(), m, eig.data() + first, k, Vk, ws);
+    applyQ(ws.tri.packedMatrix(), ws.tri.householderCoefficients(), m, Vk);
+    auto X = ws.L.topLeftCorner(m, m);
+    if (!use_large) {
+      // H = C + sum (t - e) v v^T (lower half), factored in place: H = L L^T, L^T in the upper
+      // half. Plain loops on raw columns: at these sizes Eigen's block expressions cost more
+      // than the arithmetic.
+      const Eigen::Index ldx = X.outerStride(), ldv = Vk.outerStride(), ldw = ws.W.outerStride();
+      double* x = X.data();
+      const double* v = Vk.data();
+      double* li = ws.W.data();  // L^-1, lower
+      auto coef = ws.tmp.head(m);
+      for (int c = 0; c < k; ++c) coef(c) = t - eig(c);
+      for (int j = 0; j < m; ++j)
+        for (int i = j; i < m; ++i) {
+          double acc = C(i, j);
+          for (int c = 0; c < k; ++c) acc += coef(c) * v[i + c * ldv] * v[j + c * ldv];
+          x[i + j * ldx] = acc;
+        }
+      for (int c = 0; c < m; ++c) {
+        const double* xc = x + c * ldx;  // column c: L^T's column c above the diagonal
+        double p = xc[c];
+        for (int r = 0; r < c; ++r) p -= xc[r] * xc[r];
+        p = std::max(p, t * std::numeric_limits<double>::epsilon());  // H >= t: only rounding can fail
+        const double lcc = std::sqrt(p);
+        x[c + c * ldx] = lcc;
+        for (int i = c + 1; i < m; ++i) {
+          const double* xi = x + i * ldx;
+          double acc = x[i + c * ldx];  // H(i, c), lower half
+          for (int r = 0; r < c; ++r) acc -= xi[r] * xc[r];
+          x[c + i * ldx] = acc / lcc;
+        }
+      }
+      for (int j = 0; j < m; ++j) {
+        double* lj = li + j * ldw;
+        lj[j] = 1.0 / x[j + j * ldx];
+        for (int i = j + 1; i < m; ++i) {
+          const double* xi = x + i * ldx;
+          double acc = 0.0;
+          for (int r = j; r < i; ++r) acc += xi[r] * lj[r];
+          lj[i] = -acc / xi[i];
+        }
+      }
+      // g = L^-T L^-1 - sum (t - e) / t^2 v v^T
+      for (int c = 0; c < k; ++c) coef(c) = (t - std::max(eig(c), 0.0)) / (t * t);
+      for (int j = 0; j < m; ++j)
+        for (int i = j; i < m; ++i) {
+          const double *a = li + i * ldw, *b = li + j * ldw;
+          double acc = 0.0;
+          for (int r = i; r < m; ++r) acc += a[r] * b[r];
+          for (int c = 0; c < k; ++c) acc -= coef(c) * v[i + c * ldv] * v[j + c * ldv];
+          G(i, j) = G(j, i) = acc;
+        }
+    } else {
+      // P C P with P = I - Vk Vk^T: X = C P, X = P X, X = X P
+      auto W = ws.W.topLeftCorner(m, k);
+      auto K = ws.W.topLeftCorner(k, m);
+      W.noalias() = C * Vk;
+      X = C;
+      X.noalias() -= W * Vk.transpose();
+      K.noalias() = Vk.transpose() * X;
+      X.noalias() -= Vk * K;
+      W.noalias() = X * Vk;
+      X.noalias() -= W * Vk.transpose();
+      // g = P C P / t^2 + sum v v^T / e
+      for (int j = 0; j < m; ++j)
+        for (int i = j; i < m; ++i) {
+          double acc = 0.5 * (X(i, j) + X(j, i)) / (t * t);
+          for (int c = 0; c < k; ++c) acc += Vk(i, c) * Vk(j, c) / eig(first + c);
+          G(i, j) = G(j, i) = acc;
+        }
+    }
+  } else {
+    auto E = ws.L.topLeftCorner(m, m);
+    E = C;
+    auto V = ws.V.topLeftCorner(m, m);
+    auto eig = ws.eig.head(m);
+    symmetricEigen(E, eig, V);
+    auto inv = ws.tmp.head(m);
+    for (int i = 0; i < m; ++i) {
+      const double e = std::max(eig(i), 0.0);
+      emax = std::max(emax, e);
+      emin = std::min(emin, e);
+      if (e >= t) {
+        inv(i) = 1.0 / e;
+        ++rank;
+      } else {
+        inv(i) = e / (t * t);
+      }
+    }
+    E = V * inv.asDiagonal();  // E is free again: no temporary below
+    G.noalias() = E * V.transpose();
+    for (int j = 0; j < m; ++j)
+      for (int i = j + 1; i < m; ++i) G(j, i) = G(i, j);
+  }
+  return rank;
+}
+
+}  // namespace
 
 void symmetricEigen(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::VectorXd> eig,
                     Eigen::Ref<Eigen::MatrixXd> V) {
@@ -133,35 +454,57 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
     }
   }
 
-  // Damped inverse: C = V diag(e) V^T, e_i < tol inverted as e_i / tol^2.
-  auto E = ws.L.topLeftCorner(m, m);  // reuse L as scratch
-  E = C;
-  auto V = ws.V.topLeftCorner(m, m);
-  auto eig = ws.eig.head(m);
-  if (m <= kTridiagonalEigenRows) {
-    ws.eigen.compute(C);
-    eig = ws.eigen.eigenvalues();
-    V = ws.eigen.eigenvectors();
-  } else {
-    symmetricEigen(E, eig, V);
-  }
-  double emax = 0.0, emin = std::numeric_limits<double>::infinity();
-  int rank = 0;
-  auto inv = ws.tmp.head(m);
+  // Damped inverse: g(C) = V f(diag(e)) V^T, f(e) = 1 / e (e >= t), e / t^2 (e < t).
+  // Rows of C that are bit for bit equal (a duplicated contact) are merged first: with E the
+  // m x mr indicator of the groups (p_a rows each), C = E Cr E^T and g(C) = E P^-1/2
+  // g(P^1/2 Cr P^1/2) P^-1/2 E^T exactly (the m - mr differences of equal rows are exact
+  // zero eigenvalues, and f(0) = 0), so the eigen-solver sees mr rows only.
+  const double t = tol;
+  auto group = ws.group.head(m);
+  auto first = ws.first.head(m);
+  auto count = ws.count.head(m);
+  int mr = 0;
   for (int i = 0; i < m; ++i) {
-    const double e = std::max(eig(i), 0.0);
-    emax = std::max(emax, e);
-    emin = std::min(emin, e);
-    if (e >= tol) {
-      inv(i) = 1.0 / e;
-      ++rank;
-    } else {
-      inv(i) = e / (tol * tol);
+    int a = 0;
+    for (; a < mr; ++a) {
+      const int j = first(a);
+      if (C(i, i) != C(j, j)) continue;
+      bool same = true;
+      for (int k = 0; k < m && same; ++k) same = C(k, i) == C(k, j);
+      if (same) break;
     }
+    if (a == mr) {
+      first(mr) = i;
+      count(mr) = 0.0;
+      ++mr;
+    }
+    group(i) = a;
+    count(a) += 1.0;
   }
-  E = V * inv.asDiagonal();  // E is free again: no temporary below
-  Minv.noalias() = E * V.transpose();
-  Minv = s.asDiagonal() * Minv * s.asDiagonal();
+  double emin = 0.0, emax = 0.0;
+  int rank = 0;
+  if (mr == m) {
+    rank = dampedEigen(C, Minv, ws, t, emin, emax);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) Minv(i, j) *= s(i) * s(j);
+  } else {
+    // Cr' = P^1/2 Cr P^1/2 in place in C (row a of Cr' reads row first(a) >= a of C)
+    for (int b = 0; b < mr; ++b)
+      for (int a = 0; a < mr; ++a) C(a, b) = std::sqrt(count(a) * count(b)) * C(ws.first(a), ws.first(b));
+    auto Cr = ws.C.topLeftCorner(mr, mr);
+    auto Gr = Minv.topLeftCorner(mr, mr);
+    // the merged matrix is often regular: the exact inverse when it is the damped one
+    if (!exactInverse(Cr, Gr, ws, t)) {
+      rank = dampedEigen(Cr, Gr, ws, t, emin, emax);
+    } else {
+      rank = mr;
+    }
+    emin = 0.0;  // the merged differences
+    Cr = Gr;
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i)
+        Minv(i, j) = s(i) * s(j) * Cr(group(i), group(j)) / std::sqrt(count(group(i)) * count(group(j)));
+  }
   r.rank = rank;
   r.condition = emin > 0 ? emax / emin : std::numeric_limits<double>::infinity();
   r.regularized = rank < m;

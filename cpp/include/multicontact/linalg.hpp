@@ -18,9 +18,19 @@
 //    continuous at e = t, zero for e = 0, so a singular direction gets no force. The exact
 //    inverse is used only where it equals this function: when trace(C^-1) <= 1 / t, which
 //    guarantees every eigenvalue >= t; otherwise the eigenvalues decide. Lambda_ii never
-//    exceeds max_i. The eigenvalues come from Householder tridiagonalisation and implicit
-//    QR (Eigen's SelfAdjointEigenSolver on fixed-capacity storage: no heap) up to 48 rows,
-//    where that path is allocation-free, and from cyclic Jacobi above.
+//    exceeds max_i. Up to 48 rows (fixed-capacity storage: no heap): C = Q T Q^T by
+//    Householder tridiagonalisation, the eigenvalues of T by implicit QR without vectors
+//    (O(m^2) after the O(m^3) reduction), then eigenvectors only for the smaller of the two
+//    sets, by inverse iteration on T (Gram-Schmidt inside clusters: duplicated rows give
+//    repeated eigenvalues) and back-transformed by the Householder reflectors:
+//      k small ones (e < t): H = C + sum (t - e) v v^T has eigenvalues t and the large e,
+//                            g(C) = H^-1 - sum (t - e) / t^2 v v^T;
+//      k large ones:         g(C) = sum v v^T / e + P C P / t^2, P = I - sum v v^T,
+//                            projected on both sides last, so that its rounding (of size
+//                            eps |C| / t^2) stays in the small directions, as the full
+//                            decomposition's does.
+//    Both equal V f(diag(e)) V^T; which one runs is chosen by the work it takes. Above 48
+//    rows: the full decomposition by cyclic Jacobi.
 //  * RankStrategy::DropRows: rows whose pivot fails are removed in priority order
 //    (the lowest-priority conflicting rows go); the inverse of the remaining principal
 //    sub-matrix is returned with zeros in the dropped rows and columns.
@@ -55,17 +65,28 @@ struct RankReport {
 // condition: exact (eigenvalues) whenever the eigen-decomposition ran (near or at a
 // singularity); otherwise trace(C) trace(C^-1), a cheap upper bound.
 
-/// Rows up to which the damped inverse uses the tridiagonal QR eigen-solver.
+/// Rows up to which the damped inverse uses the tridiagonal eigen-solver below.
 constexpr int kTridiagonalEigenRows = 48;
 
 struct RobustInverseWorkspace {
   using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kTridiagonalEigenRows,
                                     kTridiagonalEigenRows>;
+  using Solver = Eigen::SelfAdjointEigenSolver<SmallMatrix>;
   explicit RobustInverseWorkspace(int max_rows = 0) { resize(max_rows); }
   void resize(int max_rows);
   Eigen::VectorXd s, eig, tmp;
   Eigen::MatrixXd C, L, V;
-  Eigen::SelfAdjointEigenSolver<SmallMatrix> eigen;  // fixed capacity: compute() never allocates
+  // fixed capacity: compute() never allocates
+  Eigen::Tridiagonalization<SmallMatrix> tri;
+  Solver eigen;
+  Solver::RealVectorType diag;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kTridiagonalEigenRows - 1, 1> subdiag;
+  // inverse iteration on the tridiagonal: LU of T - sigma I with partial pivoting (u0, u1,
+  // u2: U's diagonals, l: multipliers, swap: row i and i + 1 exchanged), right-hand side
+  Eigen::VectorXd u0, u1, u2, l, swap, b;
+  Eigen::MatrixXd W;  // m x k: C times the selected eigenvectors
+  Eigen::VectorXi group, first;  // identical rows merged: row i's group, a group's first row
+  Eigen::VectorXd count;         // rows per group
 };
 
 /// Minv = robust inverse of the symmetric positive semi-definite M (m x m), m <= the

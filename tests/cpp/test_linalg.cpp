@@ -1,0 +1,208 @@
+// The damped inverse of linalg.hpp (section 2.4) against the full eigen-decomposition it
+// replaces (Eigen's SelfAdjointEigenSolver with vectors, on the same scaled matrix C):
+// random matrices with clustered eigenvalues, exactly duplicated rows, eigenvalues on both
+// sides of (and very close to) the tolerance, of 1-48 rows, each of its paths (few small or
+// few large eigenvalues, about as many of each: the full decomposition of the tridiagonal,
+// rows copied exactly: merged first). Prints one line per family and "OK" when every case is within
+// the bound. Driven by tests/test_linalg.py.
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "multicontact/linalg.hpp"
+
+using namespace multicontact;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+std::mt19937 gen(7);
+
+MatrixXd randomOrthogonal(int m) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  MatrixXd X(m, m);
+  for (int i = 0; i < m * m; ++i) X.data()[i] = n(gen);
+  return Eigen::HouseholderQR<MatrixXd>(X).householderQ();
+}
+
+// the reference: C = S M S, C = V diag(e) V^T (full decomposition), f(e), S g S
+MatrixXd reference(const MatrixXd& M, const VectorXd& ref, const VectorXd& max_size, double tol, double* cond) {
+  const int m = M.rows();
+  VectorXd s(m);
+  for (int i = 0; i < m; ++i) s(i) = 1.0 / std::sqrt(std::max(std::max(ref(i), 1.0 / (tol * max_size(i))), 1e-300));
+  const MatrixXd C = s.asDiagonal() * M * s.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(C);
+  VectorXd f(m);
+  double emax = 0, emin = INFINITY;
+  for (int i = 0; i < m; ++i) {
+    const double e = std::max(es.eigenvalues()(i), 0.0);
+    emax = std::max(emax, e), emin = std::min(emin, e);
+    f(i) = e >= tol ? 1.0 / e : e / (tol * tol);
+  }
+  *cond = emin > 0 ? emax / emin : INFINITY;
+  return s.asDiagonal() * (es.eigenvectors() * f.asDiagonal() * es.eigenvectors().transpose()) * s.asDiagonal();
+}
+
+int failures = 0;
+
+// one case, in the scaled coordinates (g(C)): |g - reference| <= 1e-10 |reference| + the
+// rounding of any backward-stable eigen-solver, 64 eps |C| / t^2 (f has slope 1 / t^2 below
+// t; it lands in the small directions), and 1e-10 |reference| in the large directions;
+// worst[]: error / bound, error / |reference|, the same in the large directions, and the
+// difference of two full decompositions (QR, Jacobi) / |reference|
+void check(const MatrixXd& M, double tol, const char* what, double* worst) {
+  const int m = M.rows();
+  VectorXd ref = M.diagonal(), max_size = VectorXd::Constant(m, 1e4);
+  RobustInverseWorkspace ws(48);
+  MatrixXd Minv(m, m);
+  const RankReport r = robustInverse(M, Minv, ws, RankStrategy::Damped, tol, ref, max_size);
+  double cond;
+  const MatrixXd g = reference(M, ref, max_size, tol, &cond);
+  VectorXd s(m);
+  for (int i = 0; i < m; ++i) s(i) = 1.0 / std::sqrt(std::max(ref(i), 1.0 / (tol * max_size(i))));
+  // compare in the scaled coordinates: G = S^-1 Minv S^-1
+  const MatrixXd G = s.cwiseInverse().asDiagonal() * Minv * s.cwiseInverse().asDiagonal();
+  const MatrixXd Gref = s.cwiseInverse().asDiagonal() * g * s.cwiseInverse().asDiagonal();
+  const MatrixXd C = s.asDiagonal() * M * s.asDiagonal();
+  const double err = (G - Gref).cwiseAbs().maxCoeff();
+  const double bound = 1e-10 * Gref.cwiseAbs().maxCoeff() + 64 * 2.2e-16 * C.norm() / (tol * tol);
+  // the directions that carry force (eigenvalues >= 2 t, where g = 1 / e): 1e-10 relative
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(C);
+  int lo = 0, hi = 0, big = 0;
+  for (int i = 0; i < m; ++i) {
+    const double e = es.eigenvalues()(i);
+    lo += e >= tol * (1 + 1e-9), hi += e >= tol * (1 - 1e-9), big += e >= 2 * tol;
+  }
+  const MatrixXd Vb = es.eigenvectors().rightCols(big);
+  const double err_big = big ? (Vb.transpose() * (G - Gref) * Vb).cwiseAbs().maxCoeff() : 0.0;
+  // two full decompositions (QR and Jacobi) of the same C differ by as much
+  MatrixXd A = C, V2(m, m);
+  VectorXd e2(m);
+  symmetricEigen(A, e2, V2);
+  for (int i = 0; i < m; ++i) e2(i) = e2(i) >= tol ? 1.0 / e2(i) : std::max(e2(i), 0.0) / (tol * tol);
+  const double jacobi = (V2 * e2.asDiagonal() * V2.transpose() - Gref).cwiseAbs().maxCoeff();
+  const double scale = Gref.cwiseAbs().maxCoeff();
+  worst[0] = std::max(worst[0], err / bound);
+  worst[1] = std::max(worst[1], err / scale);
+  worst[2] = std::max(worst[2], err_big / scale);
+  worst[3] = std::max(worst[3], jacobi / scale);
+  const bool ok = err <= bound && err_big <= 1e-10 * scale && Minv.allFinite() &&
+                  (Minv - Minv.transpose()).cwiseAbs().maxCoeff() == 0.0 &&
+                  (!r.regularized || (r.rank >= lo && r.rank <= hi));
+  if (!ok) {
+    ++failures;
+    std::printf("FAILED %s m=%d: |error| %.3e bound %.3e, in the large directions %.3e, rank %d (reference %d-%d)\n",
+                what, m, err, bound, err_big, r.rank, lo, hi);
+  }
+}
+
+MatrixXd fromSpectrum(const VectorXd& e) {
+  const MatrixXd V = randomOrthogonal(e.size());
+  MatrixXd M = V * e.asDiagonal() * V.transpose();
+  return 0.5 * (M + M.transpose());
+}
+
+}  // namespace
+
+int main() {
+  const double t = 1e-4;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> n(0.0, 1.0);
+  struct Family {
+    const char* name;
+    int cases;
+    double worst[4] = {0, 0, 0, 0};
+  };
+  Family fam[] = {{"clusters", 0}, {"duplicated rows", 0}, {"straddling t", 0}, {"few large", 0}, {"few small", 0},
+                  {"small cluster", 0}, {"identical rows", 0}};
+  for (int m = 1; m <= 48; ++m) {
+    for (int rep = 0; rep < 3; ++rep) {
+      VectorXd e(m);
+      // (0) clusters: a few values, each repeated, some of them below t (exactly 0, 1e-12, t/2)
+      const double values[] = {0.0, 1e-12, 0.5 * t, 0.3, 1.0, 1.7};
+      for (int i = 0; i < m; ++i) e(i) = values[(i * 7 + rep) % 6] * (1.0 + 1e-13 * (i % 3));
+      check(fromSpectrum(e), t, fam[0].name, fam[0].worst);
+      ++fam[0].cases;
+      // (1) duplicated rows: J (r x n) with rows copied, M = J J^T scaled by random row sizes
+      const int rows = std::max(1, m / 2 + rep);
+      MatrixXd J(m, m + 3);
+      for (int i = 0; i < J.size(); ++i) J.data()[i] = n(gen);
+      for (int i = rows; i < m; ++i) J.row(i) = J.row(static_cast<int>(u(gen) * rows) % rows);
+      VectorXd size(m);
+      for (int i = 0; i < m; ++i) size(i) = std::pow(10.0, 2 * u(gen) - 1);
+      MatrixXd M = size.asDiagonal() * J * J.transpose() * size.asDiagonal();
+      check(0.5 * (M + M.transpose()), t, fam[1].name, fam[1].worst);
+      ++fam[1].cases;
+      // (2) straddling t: eigenvalues t (1 +- 1e-3, 1e-8, 1e-14) and t exactly, the rest in [0.1, 2]
+      const double near[] = {1 - 1e-3, 1 + 1e-3, 1 - 1e-8, 1 + 1e-8, 1.0, 1 - 1e-14, 1 + 1e-14};
+      for (int i = 0; i < m; ++i) e(i) = i % 2 ? t * near[(i / 2 + rep) % 7] : 0.1 + 1.9 * u(gen);
+      check(fromSpectrum(e), t, fam[2].name, fam[2].worst);
+      ++fam[2].cases;
+      // (3) few large (<= 3 above t, the rest 0 or tiny): the second formula
+      for (int i = 0; i < m; ++i) e(i) = i < 3 ? 0.2 + u(gen) : (i % 2 ? 0.0 : t * 1e-3 * u(gen));
+      check(fromSpectrum(e), t, fam[3].name, fam[3].worst);
+      ++fam[3].cases;
+      // (4) few small (1-2 below t): the first formula
+      for (int i = 0; i < m; ++i) e(i) = i == 0 ? 0.0 : (i == 1 ? 0.3 * t : 0.05 + u(gen));
+      check(fromSpectrum(e), t, fam[4].name, fam[4].worst);
+      ++fam[4].cases;
+      // (5) fewer than a quarter small, exactly repeated (0), the rest in two clusters: the
+      // first formula with clusters on both sides
+      for (int i = 0; i < m; ++i) e(i) = 5 * i < m - 1 ? 0.0 : (i % 2 ? 0.5 : 0.5 + 1e-12);
+      check(fromSpectrum(e), t, fam[5].name, fam[5].worst);
+      ++fam[5].cases;
+      // (6) rows and columns copied exactly (a duplicated contact): merged before the eigen-solver
+      const int distinct = std::max(1, (m * (rep + 1)) / 4);
+      MatrixXd B = fromSpectrum(VectorXd::LinSpaced(distinct, 0.01, 1.0 + rep)), D(m, m);
+      Eigen::VectorXi pick(m);
+      for (int i = 0; i < m; ++i) pick(i) = i < distinct ? i : static_cast<int>(u(gen) * distinct) % distinct;
+      for (int j = 0; j < m; ++j)
+        for (int i = 0; i < m; ++i) D(i, j) = B(pick(i), pick(j));
+      check(D, t, fam[6].name, fam[6].worst);
+      ++fam[6].cases;
+    }
+  }
+  // continuity through the merge: a copied row moved by eps (general path) against eps = 0
+  // (merged): |g(eps) - g(0)| <= |C(eps) - C(0)| / t^2 (f's slope is at most 1 / t^2) + rounding
+  double worst_cont = 0.0;
+  for (int m : {2, 6, 13, 24, 40}) {
+    MatrixXd J(m, m + 2);
+    for (int i = 0; i < J.size(); ++i) J.data()[i] = n(gen);
+    for (int i = m / 2; i < m; ++i) J.row(i) = J.row(i - m / 2);
+    VectorXd ms = VectorXd::Constant(m, 1e4);
+    RobustInverseWorkspace ws(48);
+    MatrixXd G0(m, m), G(m, m);
+    MatrixXd M0 = J * J.transpose();
+    for (int j = 0; j < m; ++j)  // exactly symmetric, copied rows exactly equal
+      for (int i = 0; i < j; ++i) M0(i, j) = M0(j, i);
+    robustInverse(M0, G0, ws, RankStrategy::Damped, t, M0.diagonal(), ms);
+    for (double eps : {1e-4, 1e-7, 1e-10, 1e-13}) {
+      MatrixXd Je = J;
+      Je(m - 1, 0) += eps;
+      MatrixXd M = Je * Je.transpose();
+      M = 0.5 * (M + M.transpose());
+      robustInverse(M, G, ws, RankStrategy::Damped, t, M.diagonal(), ms);
+      // in the scaled coordinates the row sizes are about |J_i|^2 ~ m: compare relative to |M|
+      const double dC = (M - M0).cwiseAbs().maxCoeff() / M0.diagonal().minCoeff();
+      const double diff = (G - G0).cwiseAbs().maxCoeff() * M0.diagonal().minCoeff();
+      const double bound = 10 * m * dC / (t * t) + 64 * m * 2.2e-16 / (t * t);
+      worst_cont = std::max(worst_cont, diff / bound);
+      if (!(diff <= bound)) {
+        ++failures;
+        std::printf("FAILED continuity m=%d eps=%g: |g(eps) - g(0)| %.3e > %.3e\n", m, eps, diff, bound);
+      }
+    }
+  }
+  std::printf("continuity through the merge: worst |g(eps) - g(0)| / bound %.1e\n", worst_cont);
+  for (const auto& f : fam)
+    std::printf("%-16s %4d cases: |error| / bound %.1e; / |reference| %.1e, in the large directions %.1e; "
+                "Jacobi vs QR / |reference| %.1e\n", f.name, f.cases, f.worst[0], f.worst[1], f.worst[2], f.worst[3]);
+  if (failures) {
+    std::printf("%d cases FAILED\n", failures);
+    return 1;
+  }
+  std::printf("OK: damped inverse equals the full eigen-decomposition's\n");
+  return 0;
+}

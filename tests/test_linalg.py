@@ -1,0 +1,45 @@
+"""The damped inverse of section 2.4 (cpp/src/linalg.cpp) against the full eigen-decomposition
+it replaces, on random matrices: clustered eigenvalues, exactly and nearly duplicated rows,
+eigenvalues on both sides of the tolerance and very close to it, 1-48 rows, every path (few
+small or few large eigenvalues, balanced, rows merged), and continuity through the merge of
+identical rows. tests/cpp/test_linalg.cpp, compiled here against linalg.cpp alone."""
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BUILD = ROOT / "build" / "test-linalg"
+
+
+def eigen_include():
+    for p in sys.path:
+        inc = Path(p) / "cmeel.prefix" / "include" / "eigen3"
+        if (inc / "Eigen").is_dir():
+            return inc
+    pytest.fail("Eigen (cmeel-eigen) not found on sys.path")
+
+
+@pytest.fixture(scope="module")
+def test_binary():
+    cxx = os.environ.get("CXX") or shutil.which("c++") or shutil.which("g++")
+    assert cxx, "a C++ compiler is needed for the C++ tests"
+    BUILD.mkdir(parents=True, exist_ok=True)
+    exe = BUILD / "test_linalg"
+    cmd = [cxx, "-O2", "-std=c++17", f"-I{ROOT / 'cpp' / 'include'}", "-isystem", str(eigen_include()),
+           str(ROOT / "tests" / "cpp" / "test_linalg.cpp"), str(ROOT / "cpp" / "src" / "linalg.cpp"), "-o", str(exe)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-4000:]
+    return exe
+
+
+def test_damped_inverse_equals_full_decomposition(test_binary):
+    r = subprocess.run([str(test_binary)], capture_output=True, text=True)
+    print(r.stdout)
+    assert r.returncode == 0 and "OK: damped inverse equals the full eigen-decomposition's" in r.stdout, r.stdout
+    families = [l for l in r.stdout.splitlines() if " cases: " in l]
+    assert len(families) == 7 and all(" 144 cases" in l for l in families)
+    assert "continuity through the merge" in r.stdout
