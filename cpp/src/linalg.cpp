@@ -29,6 +29,83 @@ namespace {
 
 using SmallMatrix = RobustInverseWorkspace::SmallMatrix;
 
+// a . b over n contiguous entries, four partial sums: at these lengths (a few to 48) a plain
+// loop beats Eigen's block expressions, whose set-up costs more than the arithmetic
+inline double dot(const double* a, const double* b, int n) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < n; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
+}
+
+// Lt = L^T of C = L L^T (upper half of Lt, column i = row i of L), in priority order; a pivot
+// below t fails: with `drop`, its column stays zero and its bit is set in *dropped, otherwise
+// the factorisation stops and returns false. pivot(k) receives each pivot.
+bool factorInOrder(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> Lt, double t,
+                   bool drop, std::uint64_t* dropped, double* pivots) {
+  const int m = static_cast<int>(C.rows());
+  const Eigen::Index ld = Lt.outerStride();
+  double* lt = Lt.data();
+  for (int k = 0; k < m; ++k) {
+    double* lk = lt + k * ld;
+    const double p = C(k, k) - dot(lk, lk, k);
+    if (pivots) pivots[k] = p;
+    if (!(p >= t)) {  // also catches NaN
+      if (!drop) return false;
+      *dropped |= (std::uint64_t(1) << (k & 63));
+      for (int i = k; i < m; ++i) lt[k + i * ld] = 0.0;
+      continue;
+    }
+    const double lkk = std::sqrt(p), inv = 1.0 / lkk;
+    lk[k] = lkk;
+    for (int i = k + 1; i < m; ++i) {
+      double* li = lt + i * ld;
+      li[k] = (C(i, k) - dot(li, lk, k)) * inv;
+    }
+  }
+  return true;
+}
+
+// Linv = L^-1 (lower; rows and columns of failed pivots zero) from Lt above; returns
+// trace(C^-1) on the kept rows (the sum of squares of Linv).
+double invertFactor(const Eigen::Ref<const Eigen::MatrixXd>& Lt, Eigen::Ref<Eigen::MatrixXd> Linv, int m) {
+  const Eigen::Index ld = Lt.outerStride(), lv = Linv.outerStride();
+  const double* lt = Lt.data();
+  double* li = Linv.data();
+  double trace_inv = 0.0;
+  for (int j = 0; j < m; ++j) {
+    double* lj = li + j * lv;
+    for (int i = 0; i < m; ++i) lj[i] = 0.0;
+    if (lt[j + j * ld] == 0.0) continue;
+    lj[j] = 1.0 / lt[j + j * ld];
+    for (int i = j + 1; i < m; ++i) {
+      const double* ri = lt + i * ld;  // row i of L: sum_k L(i, k) Linv(k, j), k = j .. i-1
+      if (ri[i] == 0.0) continue;
+      lj[i] = -dot(ri + j, lj + j, i - j) / ri[i];
+    }
+    trace_inv += dot(lj + j, lj + j, m - j);
+  }
+  return trace_inv;
+}
+
+// G = w_i w_j (L^-T L^-1)_ij, exactly symmetric.
+void productFromInverse(const Eigen::Ref<const Eigen::MatrixXd>& Linv, const double* w, int m,
+                        Eigen::Ref<Eigen::MatrixXd> G) {
+  const Eigen::Index lv = Linv.outerStride();
+  const double* li = Linv.data();
+  for (int j = 0; j < m; ++j)
+    for (int i = j; i < m; ++i) {
+      const double acc = dot(li + i * lv + i, li + j * lv + i, m - i);
+      G(i, j) = G(j, i) = (w ? w[i] * w[j] : 1.0) * acc;
+    }
+}
+
 // LU with partial pivoting of T - sigma I, T symmetric tridiagonal (diagonal d, off-diagonal
 // e), n > 0: U has two super-diagonals (u1, u2; u0 holds the reciprocal pivots). A pivot below pivmin is set to pivmin
 // (keeping its sign): inverse iteration wants T - sigma I nearly singular, not singular.
@@ -158,25 +235,11 @@ int sturmCount(const double* d, const double* e, int n, double x) {
 bool exactInverse(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
                   RobustInverseWorkspace& ws, double t) {
   const int m = static_cast<int>(C.rows());
-  auto Lt = ws.L.topLeftCorner(m, m);  // L^T in the upper half
-  for (int k = 0; k < m; ++k) {
-    const double p = C(k, k) - Lt.col(k).head(k).squaredNorm();
-    if (!(p >= t)) return false;
-    const double lkk = std::sqrt(p);
-    Lt(k, k) = lkk;
-    for (int i = k + 1; i < m; ++i) Lt(k, i) = (C(i, k) - Lt.col(i).head(k).dot(Lt.col(k).head(k))) / lkk;
-  }
+  auto Lt = ws.L.topLeftCorner(m, m);
+  if (!factorInOrder(C, Lt, t, false, nullptr, nullptr)) return false;
   auto Linv = ws.V.topLeftCorner(m, m);
-  double trace_inv = 0.0;
-  for (int j = 0; j < m; ++j) {
-    Linv(j, j) = 1.0 / Lt(j, j);
-    for (int i = j + 1; i < m; ++i)
-      Linv(i, j) = -Lt.col(i).segment(j, i - j).dot(Linv.col(j).segment(j, i - j)) / Lt(i, i);
-  }
-  for (int j = 0; j < m; ++j) trace_inv += Linv.col(j).tail(m - j).squaredNorm();
-  if (!(trace_inv * t <= 1.0)) return false;
-  for (int j = 0; j < m; ++j)
-    for (int i = j; i < m; ++i) G(i, j) = G(j, i) = Linv.col(i).tail(m - i).dot(Linv.col(j).tail(m - i));
+  if (!(invertFactor(Lt, Linv, m) * t <= 1.0)) return false;
+  productFromInverse(Linv, nullptr, m, G);
   return true;
 }
 
@@ -401,21 +464,14 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   // before it), whatever the floor did to the scaling.
   // Lt = L^T (column i of Lt is row i of L: contiguous in this column-major storage)
   auto Lt = L;
-  Lt.setZero();
+  auto pivots = ws.tmp.head(m);
+  factorInOrder(C, Lt, tol, true, &r.dropped, pivots.data());
   double min_pivot = 1.0;
   for (int k = 0; k < m; ++k) {
-    const double p = C(k, k) - Lt.col(k).head(k).squaredNorm();
+    const double p = pivots(k);
     const double ref = reference(k) * s(k) * s(k);  // r_k / max(r_k, f_k), in [0, 1]
     const double rel = (ref > 0 && std::isfinite(p)) ? std::max(p, 0.0) / ref : 0.0;
     min_pivot = std::min(min_pivot, rel);
-    if (!(p >= tol)) {  // also catches NaN
-      r.dropped |= (std::uint64_t(1) << (k & 63));
-      continue;
-    }
-    const double lkk = std::sqrt(p);
-    Lt(k, k) = lkk;
-    for (int i = k + 1; i < m; ++i)
-      Lt(k, i) = (C(i, k) - Lt.col(i).head(k).dot(Lt.col(k).head(k))) / lkk;
   }
   r.min_pivot = min_pivot;
   r.rank = m - __builtin_popcountll(r.dropped);
@@ -424,30 +480,13 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
     // Minv = S (L L^T)^+ S on the kept rows: invert the (column-skipping) lower factor,
     // then C^-1 = L^-T L^-1.
     auto Linv = ws.V.topLeftCorner(m, m);
-    Linv.setZero();
-    for (int j = 0; j < m; ++j) {
-      if (Lt(j, j) == 0.0) continue;
-      Linv(j, j) = 1.0 / Lt(j, j);
-      for (int i = j + 1; i < m; ++i) {
-        if (Lt(i, i) == 0.0) continue;
-        // sum_k L(i, k) Linv(k, j), k = j .. i-1
-        const double acc = Lt.col(i).segment(j, i - j).dot(Linv.col(j).segment(j, i - j));
-        Linv(i, j) = -acc / Lt(i, i);
-      }
-    }
-    double trace_inv = 0.0, trace = 0.0;  // trace(C^-1) on the kept rows, trace(C)
-    for (int j = 0; j < m; ++j) {
-      trace += C(j, j);
-      trace_inv += Linv.col(j).tail(m - j).squaredNorm();
-    }
+    const double trace_inv = invertFactor(Lt, Linv, m);  // trace(C^-1) on the kept rows
+    double trace = 0.0;
+    for (int j = 0; j < m; ++j) trace += C(j, j);
     if (strategy == RankStrategy::DropRows || trace_inv * tol <= 1.0) {
       // DropRows, or every eigenvalue of C is >= tol (1 / lambda_min <= trace(C^-1) <= 1 / tol):
       // the exact inverse is the damped one. Minv = S L^-T L^-1 S.
-      for (int j = 0; j < m; ++j)
-        for (int i = j; i < m; ++i) {
-          const double acc = Linv.col(i).tail(m - i).dot(Linv.col(j).tail(m - i));
-          Minv(i, j) = Minv(j, i) = s(i) * acc * s(j);
-        }
+      productFromInverse(Linv, s.data(), m, Minv);
       r.condition = trace * trace_inv;
       r.regularized = r.dropped != 0;
       return r;
@@ -468,10 +507,11 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
     int a = 0;
     for (; a < mr; ++a) {
       const int j = first(a);
-      if (C(i, i) != C(j, j)) continue;
-      bool same = true;
-      for (int k = 0; k < m && same; ++k) same = C(k, i) == C(k, j);
-      if (same) break;
+      const double *ci = C.col(i).data(), *cj = C.col(j).data();
+      if (ci[i] != cj[j]) continue;
+      int k = 0;
+      while (k < m && ci[k] == cj[k]) ++k;
+      if (k == m) break;
     }
     if (a == mr) {
       first(mr) = i;
@@ -501,9 +541,10 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
     }
     emin = 0.0;  // the merged differences
     Cr = Gr;
+    auto w = ws.tmp.head(m);
+    for (int i = 0; i < m; ++i) w(i) = s(i) / std::sqrt(count(group(i)));
     for (int j = 0; j < m; ++j)
-      for (int i = 0; i < m; ++i)
-        Minv(i, j) = s(i) * s(j) * Cr(group(i), group(j)) / std::sqrt(count(group(i)) * count(group(j)));
+      for (int i = 0; i < m; ++i) Minv(i, j) = w(i) * w(j) * Cr(group(i), group(j));
   }
   r.rank = rank;
   r.condition = emin > 0 ? emax / emin : std::numeric_limits<double>::infinity();
