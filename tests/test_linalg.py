@@ -2,7 +2,8 @@
 it replaces, on random matrices: clustered eigenvalues, exactly and nearly duplicated rows,
 eigenvalues on both sides of the tolerance and very close to it, 1-48 rows, every path (few
 small or few large eigenvalues, balanced, rows merged), and continuity through the merge of
-identical rows. tests/cpp/test_linalg.cpp, compiled here against linalg.cpp alone."""
+identical rows; no heap allocation on any path. tests/cpp/test_linalg.cpp, compiled here
+against linalg.cpp alone."""
 import os
 import shutil
 import subprocess
@@ -29,7 +30,7 @@ def test_binary():
     assert cxx, "a C++ compiler is needed for the C++ tests"
     BUILD.mkdir(parents=True, exist_ok=True)
     exe = BUILD / "test_linalg"
-    cmd = [cxx, "-O2", "-std=c++17", f"-I{ROOT / 'cpp' / 'include'}", "-isystem", str(eigen_include()),
+    cmd = [cxx, "-O2", "-std=c++17", f"-I{ROOT / 'cpp' / 'include'}", f"-I{ROOT / 'tests' / 'cpp'}", "-isystem", str(eigen_include()),
            str(ROOT / "tests" / "cpp" / "test_linalg.cpp"), str(ROOT / "cpp" / "src" / "linalg.cpp"), "-o", str(exe)]
     r = subprocess.run(cmd, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-4000:]
@@ -43,3 +44,4 @@ def test_damped_inverse_equals_full_decomposition(test_binary):
     families = [l for l in r.stdout.splitlines() if " cases: " in l]
     assert len(families) == 7 and all(" 144 cases" in l for l in families)
     assert "continuity through the merge" in r.stdout
+    assert "every path (8 matrices, 3 times): 0 heap allocations" in r.stdout

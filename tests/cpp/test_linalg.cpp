@@ -4,13 +4,17 @@
 // sides of (and very close to) the tolerance, of 1-48 rows, each of its paths (few small or
 // few large eigenvalues, about as many of each: the full decomposition of the tridiagonal,
 // rows copied exactly: merged first). Prints one line per family and "OK" when every case is within
-// the bound. Driven by tests/test_linalg.py.
+// the bound; and that none of its paths allocates once the workspace is sized (every heap
+// allocation of the process counted). Driven by tests/test_linalg.py.
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "multicontact/linalg.hpp"
+
+#include "alloc_counter.hpp"
 
 using namespace multicontact;
 using Eigen::MatrixXd;
@@ -196,6 +200,59 @@ int main() {
     }
   }
   std::printf("continuity through the merge: worst |g(eps) - g(0)| / bound %.1e\n", worst_cont);
+  // no heap allocation on any path, the workspace sized once (as the controller does): the
+  // exact inverse, few small, few large, balanced, rows merged (to the exact inverse and to
+  // the eigen-solver), Jacobi above 48 rows, DropRows
+  {
+    struct Case {
+      MatrixXd M;
+      RankStrategy strategy;
+    };
+    std::vector<Case> cases;
+    VectorXd e(24);
+    for (int i = 0; i < 24; ++i) e(i) = 0.1 + 0.05 * i;
+    cases.push_back({fromSpectrum(e), RankStrategy::Damped});  // regular
+    e(0) = 0.0;
+    cases.push_back({fromSpectrum(e), RankStrategy::Damped});  // one small
+    VectorXd e43 = VectorXd::Zero(43);
+    e43.head(3) << 0.5, 0.7, 1.1;
+    cases.push_back({fromSpectrum(e43), RankStrategy::Damped});  // few large
+    for (int i = 0; i < 12; ++i) e(i) = 1e-3 * t * i;
+    cases.push_back({fromSpectrum(e), RankStrategy::Damped});  // balanced
+    cases.push_back({fromSpectrum(e), RankStrategy::DropRows});
+    MatrixXd B = fromSpectrum(VectorXd::LinSpaced(12, 0.1, 1.0)), D(24, 24), B2 = B;
+    B2.col(0).setZero(), B2.row(0).setZero();
+    for (const MatrixXd* src : {&B, &B2}) {
+      for (int j = 0; j < 24; ++j)
+        for (int i = 0; i < 24; ++i) D(i, j) = (*src)(i % 12, j % 12);
+      cases.push_back({D, RankStrategy::Damped});  // merged: exact inverse, then eigen-solver
+    }
+    VectorXd e60 = VectorXd::LinSpaced(60, 0.0, 1.0);
+    cases.push_back({fromSpectrum(e60), RankStrategy::Damped});  // Jacobi
+    RobustInverseWorkspace ws(64);
+    MatrixXd out(64, 64);
+    VectorXd ms = VectorXd::Constant(64, 1e4);
+    std::vector<VectorXd> refs;
+    for (const auto& c : cases) refs.push_back(c.M.diagonal());
+    g_allocs = 0;
+    g_counting = true;
+    { volatile double* probe = new double[8]; delete[] probe; }  // the counter sees allocations
+    g_counting = false;
+    if (g_allocs.load() < 1) {
+      std::printf("FAILED: the allocation counter is not working\n");
+      ++failures;
+    }
+    g_allocs = 0;
+    g_counting = true;
+    for (int rep = 0; rep < 3; ++rep)
+      for (size_t i = 0; i < cases.size(); ++i) {
+        const int m = cases[i].M.rows();
+        robustInverse(cases[i].M, out.topLeftCorner(m, m), ws, cases[i].strategy, t, refs[i], ms.head(m));
+      }
+    g_counting = false;
+    std::printf("every path (%zu matrices, 3 times): %ld heap allocations\n", cases.size(), g_allocs.load());
+    if (g_allocs.load() != 0) ++failures;
+  }
   for (const auto& f : fam)
     std::printf("%-16s %4d cases: |error| / bound %.1e; / |reference| %.1e, in the large directions %.1e; "
                 "Jacobi vs QR / |reference| %.1e\n", f.name, f.cases, f.worst[0], f.worst[1], f.worst[2], f.worst[3]);
