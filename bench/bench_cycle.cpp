@@ -3,7 +3,8 @@
 // comparator (the same controller with A factored by a dense Cholesky and every row solved
 // densely: the first implementation's linear algebra, O(n^3)), on the same states, in one
 // process; set-ups of bench/setups.hpp: the robots, the generated chains and trees of 6-96 DOF,
-// and their rank-deficient variants (one degenerate row, half the rows degenerate).
+// and their rank-deficient variants (one degenerate row, half the rows degenerate: copies
+// of contacts, and half the rows nearly degenerate: copies 1 um away).
 //   cmake -S . -B build/bench -G Ninja -DMULTICONTACT_CPP_TESTS=ON && \
 //   cmake --build build/bench --target bench_cycle && build/bench/bench_cycle [rounds] [filter]
 // (bench/run_cpp_bench.sh does exactly this; filter: all, or a set-up group (puma, humanoid,
@@ -192,6 +193,11 @@ int main(int argc, char** argv) {
     for (const int extra : {1, s.ctrl->contactRows()}) {
       auto d = make();
       mcbench::addDuplicateRows(d, extra);
+      results.push_back(run(d, rounds, nominal.full.median / nominal.floor.median));
+    }
+    {  // half the rows nearly degenerate: copies 1 um away (the eigen-solver, not the merge)
+      auto d = make();
+      mcbench::addDuplicateRows(d, s.ctrl->contactRows(), 1e-6);
       results.push_back(run(d, rounds, nominal.full.median / nominal.floor.median));
     }
   };

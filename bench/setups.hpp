@@ -59,8 +59,10 @@ inline std::string benchModelsDir() {
 }
 
 /// Adds `rows` degenerate rows: copies of the existing contacts (last added first, cycling),
-/// each copy as many rows as its original, the last copy cut to a point contact if needed.
-inline void addDuplicateRows(Setup& s, int rows) {
+/// each copy as many rows as its original, the last copy cut to a point contact if needed;
+/// `offset` > 0: each copy's point moved by that much (the rows nearly, not exactly, equal:
+/// still degenerate at the rank tolerance, but no longer merged as identical rows).
+inline void addDuplicateRows(Setup& s, int rows, double offset = 0.0) {
   Controller& c = *s.ctrl;
   const std::vector<Contact> originals = c.contacts();
   const auto& links = s.robot->links();
@@ -68,14 +70,15 @@ inline void addDuplicateRows(Setup& s, int rows) {
     const Contact& o = originals[originals.size() - 1 - (k % originals.size())];
     const ContactType type = o.rows() <= rows - added ? o.type : ContactType::Point;
     const std::string name = o.name + "_copy" + std::to_string(k);
-    c.addContact(name, type, links[o.link].name, o.point, o.normal, o.axis1, o.axis2);
+    c.addContact(name, type, links[o.link].name, o.point + Vector3d::Constant(offset), o.normal, o.axis1, o.axis2);
     for (int r = 0; r < static_cast<int>(type); ++r) c.setForceController(name, r, makeAob(r == 0 ? 6000 : 300));
     added += static_cast<int>(type);
   }
   const int m = c.contactRows();
   s.f_measured = VectorXd::Constant(m, 5.0);
   s.f_desired = VectorXd::Constant(m, 10.0);
-  s.name += ", " + std::to_string(rows) + " degenerate row" + (rows == 1 ? "" : "s");
+  s.name += ", " + std::to_string(rows) + (offset > 0 ? " nearly" : "") + " degenerate row" + (rows == 1 ? "" : "s");
+  if (offset > 0) s.name += " (copies " + std::to_string(static_cast<int>(std::lround(offset * 1e6))) + " um away)";
 }
 
 /// A generated chain ("chain") or tree ("tree") of n DOF: point contacts (normals x, y, z) at

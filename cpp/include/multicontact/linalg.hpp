@@ -18,18 +18,25 @@
 //    continuous at e = t, zero for e = 0, so a singular direction gets no force. The exact
 //    inverse is used only where it equals this function: when trace(C^-1) <= 1 / t, which
 //    guarantees every eigenvalue >= t; otherwise the eigenvalues decide. Lambda_ii never
-//    exceeds max_i. Up to 48 rows (fixed-capacity storage: no heap): C = Q T Q^T by
-//    Householder tridiagonalisation, the eigenvalues of T by implicit QR without vectors
-//    (O(m^2) after the O(m^3) reduction), then eigenvectors only for the smaller of the two
-//    sets, by inverse iteration on T (Gram-Schmidt inside clusters: duplicated rows give
-//    repeated eigenvalues) and back-transformed by the Householder reflectors:
+//    exceeds max_i. Rows of C that are bit for bit equal (a contact duplicated: same link,
+//    point and normal) are merged first, exactly: the differences of equal rows are exact
+//    zero eigenvalues (f(0) = 0), so g(C) = E P^-1/2 g(P^1/2 Cr P^1/2) P^-1/2 E^T with Cr
+//    the distinct rows, E their indicator and P the copies per row; the merged matrix is
+//    often regular (then its exact inverse). Rows that are only nearly equal take the eigen
+//    path; the two agree to rounding as the rows meet (tests/test_linalg.py). Up to 48 rows
+//    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
+//    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
+//    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
+//    vectors) is the cheaper one, otherwise the eigenvalues of T by QR without vectors, then
+//    eigenvectors only for the smaller of the two sets, by inverse iteration on T
+//    (Gram-Schmidt inside clusters), back-transformed by the Householder reflectors:
 //      k small ones (e < t): H = C + sum (t - e) v v^T has eigenvalues t and the large e,
 //                            g(C) = H^-1 - sum (t - e) / t^2 v v^T;
 //      k large ones:         g(C) = sum v v^T / e + P C P / t^2, P = I - sum v v^T,
 //                            projected on both sides last, so that its rounding (of size
 //                            eps |C| / t^2) stays in the small directions, as the full
 //                            decomposition's does.
-//    Both equal V f(diag(e)) V^T; which one runs is chosen by the work it takes. Above 48
+//    All equal V f(diag(e)) V^T; which one runs is chosen by the work it takes. Above 48
 //    rows: the full decomposition by cyclic Jacobi.
 //  * RankStrategy::DropRows: rows whose pivot fails are removed in priority order
 //    (the lowest-priority conflicting rows go); the inverse of the remaining principal
