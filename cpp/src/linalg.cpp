@@ -29,19 +29,11 @@ namespace {
 
 using SmallMatrix = RobustInverseWorkspace::SmallMatrix;
 
-// a . b over n contiguous entries, four partial sums: at these lengths (a few to 48) a plain
-// loop beats Eigen's block expressions, whose set-up costs more than the arithmetic
+// a . b over n contiguous entries: Eigen's vectorised dot on plain maps (nested block
+// expressions cost more than the arithmetic at these lengths, a few to 48)
 inline double dot(const double* a, const double* b, int n) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  int i = 0;
-  for (; i + 4 <= n; i += 4) {
-    s0 += a[i] * b[i];
-    s1 += a[i + 1] * b[i + 1];
-    s2 += a[i + 2] * b[i + 2];
-    s3 += a[i + 3] * b[i + 3];
-  }
-  for (; i < n; ++i) s0 += a[i] * b[i];
-  return (s0 + s1) + (s2 + s3);
+  if (n <= 0) return 0.0;
+  return Eigen::Map<const Eigen::VectorXd>(a, n).dot(Eigen::Map<const Eigen::VectorXd>(b, n));
 }
 
 // Lt = L^T of C = L L^T (upper half of Lt, column i = row i of L), in priority order; a pivot
