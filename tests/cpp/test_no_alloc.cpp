@@ -7,7 +7,7 @@
 // phase, torque limits with priority, the safe stop and the anti-windup wiring; and (issue
 // 13) the generated 96-DOF chain (dense factorisation, more than 64 DOF with the default
 // sizes) and tree (run-wise tree factorisation), half the rows of the humanoid degenerate and
-// 40 degenerate rows on the 48-DOF chain (damped inverse: tridiagonal QR eigen-solver). It
+// 40 degenerate rows on the 48-DOF chain (identical rows merged, damped inverse). It
 // also checks that the tree and the dense factorisation give the same torques to 1e-10 on
 // random chains and trees.
 #include <atomic>
