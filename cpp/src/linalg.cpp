@@ -235,6 +235,35 @@ bool exactInverse(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::
   return true;
 }
 
+// The damped inverse's filter on the eigenvalues e (clamped at 0): inv = 1 / e where e >= t,
+// e / t^2 below (see the header). Returns the rank; emin, emax: the extreme eigenvalues.
+int filterEigenvalues(const Eigen::Ref<const Eigen::VectorXd>& eig, double t, Eigen::Ref<Eigen::VectorXd> inv,
+                      double& emin, double& emax) {
+  int rank = 0;
+  for (Eigen::Index i = 0; i < eig.size(); ++i) {
+    const double e = std::max(eig(i), 0.0);
+    emax = std::max(emax, e);
+    emin = std::min(emin, e);
+    if (e >= t) {
+      inv(i) = 1.0 / e;
+      ++rank;
+    } else {
+      inv(i) = e / (t * t);
+    }
+  }
+  return rank;
+}
+
+// G = V diag(inv) V^T, exactly symmetric (the lower half copied); E: m x m scratch.
+void assemble(const Eigen::Ref<const Eigen::MatrixXd>& V, const Eigen::Ref<const Eigen::VectorXd>& inv,
+              Eigen::Ref<Eigen::MatrixXd> E, Eigen::Ref<Eigen::MatrixXd> G) {
+  const Eigen::Index m = V.rows();
+  E = V * inv.asDiagonal();
+  G.noalias() = E * V.transpose();
+  for (Eigen::Index j = 0; j < m; ++j)
+    for (Eigen::Index i = j + 1; i < m; ++i) G(j, i) = G(i, j);
+}
+
 // g(C) for the symmetric C (m x m) into G: the damped inverse's eigen path (see the header).
 // Returns the rank (eigenvalues >= t); emin, emax: the extreme eigenvalues, clamped at 0.
 int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
@@ -255,23 +284,8 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
       auto V = ws.V.topLeftCorner(m, m);
       V = ws.eigen.eigenvectors();
       applyQ(ws.tri.packedMatrix(), ws.tri.householderCoefficients(), m, V);
-      auto inv = ws.tmp.head(m);
-      for (int i = 0; i < m; ++i) {
-        const double e = std::max(ws.eigen.eigenvalues()(i), 0.0);
-        emax = std::max(emax, e);
-        emin = std::min(emin, e);
-        if (e >= t) {
-          inv(i) = 1.0 / e;
-          ++rank;
-        } else {
-          inv(i) = e / (t * t);
-        }
-      }
-      auto E = ws.L.topLeftCorner(m, m);
-      E = V * inv.asDiagonal();
-      G.noalias() = E * V.transpose();
-      for (int j = 0; j < m; ++j)  // exactly symmetric: the lower half
-        for (int i = j + 1; i < m; ++i) G(j, i) = G(i, j);
+      rank = filterEigenvalues(ws.eigen.eigenvalues(), t, ws.tmp.head(m), emin, emax);
+      assemble(V, ws.tmp.head(m), ws.L.topLeftCorner(m, m), G);
       return rank;
     }
     ws.eigen.computeFromTridiagonal(ws.diag, ws.subdiag, Eigen::EigenvaluesOnly);
@@ -368,22 +382,8 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
     auto V = ws.V.topLeftCorner(m, m);
     auto eig = ws.eig.head(m);
     symmetricEigen(E, eig, V);
-    auto inv = ws.tmp.head(m);
-    for (int i = 0; i < m; ++i) {
-      const double e = std::max(eig(i), 0.0);
-      emax = std::max(emax, e);
-      emin = std::min(emin, e);
-      if (e >= t) {
-        inv(i) = 1.0 / e;
-        ++rank;
-      } else {
-        inv(i) = e / (t * t);
-      }
-    }
-    E = V * inv.asDiagonal();  // E is free again: no temporary below
-    G.noalias() = E * V.transpose();
-    for (int j = 0; j < m; ++j)
-      for (int i = j + 1; i < m; ++i) G(j, i) = G(i, j);
+    rank = filterEigenvalues(eig, t, ws.tmp.head(m), emin, emax);
+    assemble(V, ws.tmp.head(m), E, G);  // E is free again: no temporary
   }
   return rank;
 }
