@@ -137,3 +137,16 @@ def test_progress_into_a_file_is_lines_not_one_redrawn_line(tmp_path):
     assert "\r" not in r.stderr
     lines = [ln for ln in r.stderr.splitlines() if ln.startswith("paper_4_2_static:")]
     assert 5 <= len(lines) <= 11 and lines[-1].split()[1] == "100.0"
+
+
+def test_run_pairs_the_life_cycle_events(tmp_path):
+    """`multicontact run` of a scene with a loss (lose_contact) reads the other contact's change
+    also against the run without the event's cause (counterfactual.py): metrics.json and the
+    printed line carry both; the paired one differs from the unpaired (the noise ripple cancels)."""
+    r = _cli("run", "lose_contact", "--no-figures", "-o", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    m = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    (loss,) = m["lifecycle"]["board"]["losses"]
+    assert set(loss["others_paired"]) == {"table"} and loss["others_paired_before"]["table"] < 0.05
+    assert loss["others_paired"]["table"] != loss["others"]["table"]
+    assert "lost at" in r.stdout and "paired with the run without it" in r.stdout

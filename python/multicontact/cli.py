@@ -63,6 +63,11 @@ def run_one(scenario, out: Path | None, duration=None, progress=True, figures=Tr
     log = annotate(res.log, sc)
     save_log(out / "log.npz", log)
     met = compute_metrics(log)
+    if any(c["detections"] or c["losses"] or c["releases"] for c in met.get("lifecycle", {}).values()):
+        # a join / leave / loss: the other contacts' change also paired with the run without its cause
+        from multicontact.counterfactual import paired_runs
+        from multicontact.metrics import lifecycle_metrics
+        met["lifecycle"] = lifecycle_metrics(log, paired_runs(sc if duration is None else sc.replace(duration=duration)))
     met["speed"] = {"sim_time_s": res.sim_time, "wall_time_s": res.wall_time, "sim_over_wall": res.speed}
     met["scenario"] = {"name": sc.name, "file": sc.path, "description": sc.description}
     (out / "metrics.json").write_text(json.dumps(met, indent=2, default=_json_default))

@@ -81,7 +81,13 @@ def run_summary(met: dict, log: dict, sc) -> tuple[list[str], list[str], list[st
 
 
 def _others(e) -> str:
-    return _f(max(e["others"].values()), ".2f") if e["others"] else "-"
+    """The other contacts' largest change [N]; with the paired reading (the run without the event's
+    cause, counterfactual.py) beside it."""
+    s = f"{_f(max(e['others'].values()), '.2f')} N" if e["others"] else "-"
+    p = e.get("others_paired")
+    if p:
+        s += f" (paired with the run without it: {_f(max(p.values()), '.2f')} N)"
+    return s
 
 
 def lifecycle_lines(met: dict) -> list[str]:
@@ -91,12 +97,12 @@ def lifecycle_lines(met: dict) -> list[str]:
         for d in c["detections"]:
             out.append(f"{n}: touch at {d['t']:.3f} s, detected {_f(d['delay_periods'], 'd')} periods after the true "
                        f"force crossed the threshold, first peak {d['first_peak']:.2f} N = {_f(d['peak_ratio'], '.2f')}x "
-                       f"the command, others moved {_others(d)} N")
+                       f"the command, others moved {_others(d)}")
         for d in c["losses"]:
             out.append(f"{n}: lost at {d['t']:.3f} s, {_f(d['delay_periods'], 'd')} periods after the true force fell, "
-                       f"others moved {_others(d)} N, {'made again' if d['remade'] else 'not made again'}")
+                       f"others moved {_others(d)}, {'made again' if d['remade'] else 'not made again'}")
         for d in c["releases"]:
-            out.append(f"{n}: released, free at {d['t']:.3f} s, others moved {_others(d)} N")
+            out.append(f"{n}: released, free at {d['t']:.3f} s, others moved {_others(d)}")
     tl = met.get("torque_limits")
     if tl:
         out.append(f"torque limits: max |tau_j| / limit_j = {tl['max_ratio']:.3f}, {tl['cycles_beyond']} cycles beyond, "
