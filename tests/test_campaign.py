@@ -172,3 +172,24 @@ def test_table_round_trip_with_failed_rows(tmp_path, fmt):
     assert back[0]["status"] == "diverged" and back[0]["forearm.unsettled"] is None
     assert math.isnan(back[0]["overshoot_max"]) and back[1]["forearm.unsettled"] == 1
     assert back[1]["overshoot_max"] == 3.5 and back[1]["steps"] == 1
+
+
+def test_table_is_rewritten_during_the_campaign(tmp_path, monkeypatch):
+    """README: the results table is rewritten while the campaign runs (every flush_every, 2 s by
+    default), so that an interruption loses at most that much: with flush_every = 0 after every
+    run, with a huge one only at the end."""
+    camp = _tiny(tmp_path)
+    writes = []
+    real = ResultsTable.write
+
+    def spy(self):
+        writes.append(len(self.rows))
+        return real(self)
+    monkeypatch.setattr(ResultsTable, "write", spy)
+    run_campaign(camp, tmp_path / "a", workers=0, progress=False, report=False, fmt="csv", flush_every=0.0)
+    assert writes[:4] == [1, 2, 3, 4]
+    writes.clear()
+    run_campaign(camp, tmp_path / "b", workers=0, progress=False, report=False, fmt="csv", flush_every=1e9)
+    assert writes == [4]
+    import inspect
+    assert inspect.signature(run_campaign).parameters["flush_every"].default == 2.0
