@@ -186,9 +186,9 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     (loss,), (first, re) = life["losses"], life["detections"]
     assert "others_paired" not in first  # the approach at t = 0 has no run without it to compare
     assert loss["others_paired_before"]["table"] < 0.02  # the runs part when the board steps away
-    # the goal is missed here: the vanished 10 N lurches the tool (0.54 N), the returning board hits the
-    # tip (0.87 N after the runs had already parted by 0.53 N)
-    assert loss["others_paired"]["table"] <= 0.6 and re["others_paired"]["table"] <= 1.0
+    # the loss, read up to the re-approach (the next event): 0.30 N, within the goal; the goal is missed at
+    # the re-contact: the returning board hits the tip (0.87 N after the runs had already parted by 0.53 N)
+    assert loss["others_paired"]["table"] <= 0.5 and re["others_paired"]["table"] <= 1.0
     assert counterfactual_scenario(sc, "loss", "board", loss["t"]).faults == []
 
 

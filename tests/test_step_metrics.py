@@ -2,7 +2,7 @@
 forces whose answer is known: the band is max(2 % of the step, 3 sigma of the pre-step window),
 a band above 5 % of the step or a force outside the band at the next edge is "not settled",
 settling is the last exit from the band (toward the final value, and toward the command),
-overshoot and steady-state error from the segment's last 30 %."""
+overshoot and steady-state error from the segment's last 30 %; and a life-cycle event's window."""
 import math
 
 import numpy as np
@@ -90,3 +90,21 @@ def test_smooth_is_a_centred_moving_average():
     assert y[49 - SMOOTH_SAMPLES // 2] == 0.0 and y[50 + SMOOTH_SAMPLES // 2] == 1.0
     assert y[49] == pytest.approx(12 / 25) and y[50] == pytest.approx(13 / 25)
     np.testing.assert_allclose(smooth(np.full(80, 3.0)), 3.0)
+
+
+def test_a_life_cycle_events_window_ends_at_the_next_event():
+    """metrics._window_end: 0.5 s after the event, cut at the next phase change into approaching,
+    touching, releasing, free or lost of any contact (touching -> loaded is part of the join; a
+    contact without a life cycle, -1, never cuts)."""
+    from multicontact.metrics import APPROACHING, LOADED, LOST, TOUCHING, _window_end
+    n = 1000
+    ph = np.full((n, 2), -1.0)
+    ph[:, 0] = LOADED
+    ph[100:, 0] = LOST          # the event at 100
+    ph[300:, 0] = APPROACHING   # the next event at 300 (0.4 s later)
+    ph[340:, 0] = TOUCHING
+    ph[341:, 0] = LOADED
+    L = {"contact_phase": ph}
+    assert _window_end(L, 100, n, H) == 300
+    assert _window_end(L, 340, n, H) == 340 + 250  # the touch's own loaded step does not cut it
+    assert _window_end(L, 900, n, H) == n

@@ -296,13 +296,26 @@ FREE, APPROACHING, TOUCHING, LOADED, RELEASING, LOST = range(6)  # mc.ContactPha
 PEAK_WINDOW = 0.5  # [s] after a detection: the first force peak is the largest true force in it
 
 
+def _window_end(L: dict, k: int, n: int, dt: float) -> int:
+    """End (exclusive) of an event's window: COUPLING_WINDOW after cycle k, cut at the next life-cycle
+    event of any contact (a phase change into approaching, touching, releasing, free or lost; the
+    touch -> loaded step is part of the join), as a step's segment is cut at the next command edge:
+    what the next event does is its own reading, not this one's."""
+    ph = np.asarray(L["contact_phase"])
+    k1 = min(n, k + int(round(COUPLING_WINDOW / dt)))
+    change = (ph[k + 1:k1] != ph[k:k1 - 1]) & np.isin(ph[k + 1:k1], (APPROACHING, TOUCHING, RELEASING, FREE, LOST))
+    hit = np.nonzero(change.any(axis=1))[0]
+    return k + 1 + int(hit[0]) if hit.size else k1
+
+
 def _others_change(L: dict, j: int, k: int, fs: np.ndarray, dt: float) -> dict:
     """The other contacts' change of their smoothed true force within COUPLING_WINDOW after cycle
-    k (a contact joins or leaves), from their mean over BASELINE_WINDOW before it; only contacts in
-    contact then (no life cycle, or loaded) over the whole baseline and window."""
+    k (a contact joins or leaves; cut at the next event, _window_end), from their mean over
+    BASELINE_WINDOW before it; only contacts in contact then (no life cycle, or loaded) over the
+    whole baseline and window."""
     ph = np.asarray(L["contact_phase"])
     names = [str(x) for x in L["contact_names"]]
-    k0, k1 = k - int(round(BASELINE_WINDOW / dt)), min(len(fs), k + int(round(COUPLING_WINDOW / dt)))
+    k0, k1 = k - int(round(BASELINE_WINDOW / dt)), _window_end(L, k, len(fs), dt)
     out = {}
     for o, n in enumerate(names):
         if o == j or k0 < 0 or not np.all((ph[k0:k1, o] == -1) | (ph[k0:k1, o] == LOADED)):
@@ -315,12 +328,13 @@ def _others_paired(L: dict, L0: dict, j: int, k: int, dt: float) -> tuple[dict, 
     """The event's effect on the other contacts, paired: d = smoothed true force of this run minus
     that of ``L0`` (the same scene and seeds without the event's cause); per other contact in contact
     (as in _others_change) the largest |d - mean(d over BASELINE_WINDOW before k)| within
-    COUPLING_WINDOW after k, and the largest |d| over the baseline (~0 unless the loop is chaotic or
-    the cause acted before the event, e.g. the approach before a touch)."""
+    COUPLING_WINDOW after k (cut at the next event, _window_end), and the largest |d| over the
+    baseline (~0 unless the loop is chaotic or the cause acted before the event, e.g. the approach
+    before a touch)."""
     ph = np.asarray(L["contact_phase"])
     names = [str(x) for x in L["contact_names"]]
     n = min(len(L["t"]), len(L0["t"]))
-    k0, k1 = k - int(round(BASELINE_WINDOW / dt)), min(n, k + int(round(COUPLING_WINDOW / dt)))
+    k0, k1 = k - int(round(BASELINE_WINDOW / dt)), (_window_end(L, k, n, dt) if k < n else n)
     change, before = {}, {}
     for o, name in enumerate(names):
         if o == j or k0 < 0 or k >= n or not np.all((ph[k0:k1, o] == -1) | (ph[k0:k1, o] == LOADED)):
