@@ -3,9 +3,13 @@ servo loops driven from Python threads run side by side on two cores. Measures, 
 process, interleaved over rounds: the same work (2 x N cycles of update_into from a Python
 loop, on two independent humanoid31 controllers with 12 contact rows) done by one thread
 after the other, and by two threads at once; prints throughput(two threads) / throughput(one).
+The same comparison, in the same rounds, for a job that is known to scale (SHA-256 over a 1 MiB
+buffer: hashlib releases the GIL and the job touches no shared state) says what the machine itself
+gives two threads; a VM whose two vCPUs share a physical core shows it there, not only here.
 
     python bench/bench_threads.py [cycles]
 """
+import hashlib
 import sys
 import threading
 import time
@@ -49,28 +53,49 @@ def loop(robot, c, states, n):
     assert not c.status & (mc.Status.SAFE_STOP | mc.Status.SENSOR_FAULT), mc.describe_status(c.status)
 
 
+def machine_job(buf, n):
+    """The machine's baseline: pure compute outside the GIL, nothing shared."""
+    for _ in range(n):
+        hashlib.sha256(buf).digest()
+
+
+def one_vs_two(jobs):
+    """Seconds for the jobs one after the other, and for the jobs in threads at once."""
+    t0 = time.perf_counter()
+    for f, args in jobs:
+        f(*args)
+    one = time.perf_counter() - t0
+    threads = [threading.Thread(target=f, args=args) for f, args in jobs]
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return one, time.perf_counter() - t0
+
+
 def main(n=20000, rounds=5):
     pairs = [humanoid_controller() for _ in range(2)]
     rng = np.random.default_rng(2)
     states = [rng.normal(0, 0.3, pairs[0][0].nq) for _ in range(64)]
-    one, two = [], []
+    buf = bytes(1 << 20)
+    n_hash = max(1, n // 200)  # about as long as the controllers' loops
+    one, two, m_one, m_two = [], [], [], []
     for _ in range(rounds):
-        t0 = time.perf_counter()
-        for robot, c in pairs:
-            loop(robot, c, states, n)
-        one.append(time.perf_counter() - t0)
-        threads = [threading.Thread(target=loop, args=(robot, c, states, n)) for robot, c in pairs]
-        t0 = time.perf_counter()
-        for t in threads:
-            t.start()
-        for t in threads:
-            t.join()
-        two.append(time.perf_counter() - t0)
+        a, b = one_vs_two([(loop, (robot, c, states, n)) for robot, c in pairs])
+        one.append(a)
+        two.append(b)
+        a, b = one_vs_two([(machine_job, (buf, n_hash))] * 2)
+        m_one.append(a)
+        m_two.append(b)
     t1, t2 = float(np.median(one)), float(np.median(two))
     print(f"humanoid31, 12 contact rows, update_into from Python; 2 x {n} cycles, median of {rounds} rounds")
     print(f"  one thread, the two loops in turn: {t1:7.3f} s  ({1e6 * t1 / (2 * n):6.2f} us per cycle)")
     print(f"  two threads at once:               {t2:7.3f} s  ({1e6 * t2 / (2 * n):6.2f} us per cycle)")
     print(f"  speed-up two threads / one: {t1 / t2:.2f}x")
+    m = float(np.median(m_one)) / float(np.median(m_two))
+    print(f"the machine's own two-thread speed-up (SHA-256 outside the GIL, same rounds): {m:.2f}x")
+    print(f"  the controllers' speed-up relative to the machine's: {t1 / t2 / m:.2f}")
 
 
 if __name__ == "__main__":
