@@ -82,3 +82,41 @@ def test_without_the_protections_the_retracting_table_commands_huge_torques(camp
     assert row["max_tau"] > 3 * max(campaign.report["tau_limit"]) and row["ok_beyond_limits"] > 0  # 213 N m, 89 cycles
     assert row["recovered"] == 0.0
     assert "CONTACT_LOST" not in row["status_seen"]
+
+
+def test_a_load_cell_under_a_retracting_mount_is_lost_when_its_reading_falls(campaign):
+    # the forearm is read by a load cell under its plate: when the mount steps away the plate rings
+    # (775 rad/s), the cell reads 3.5, 32, 12 N after the contact force fell to 0, then -1.9 N; no test
+    # on the reading can see the loss before that cycle. Declared in it (the reading alone below
+    # min(0.5 y_slow, y_slow - sqrt(2) k sigma)): 3 periods (6 ms) after the true force fell, 0 after the
+    # reading; the mean of the last two, 4 periods (the goal, 4 ms, is missed by the sensor's own lag)
+    run, sc = _run(campaign, "forearm_object_retracts_20mm")
+    L = Experiment(sc).run().log
+    t, ph = L["t"], L["contact_phase"][:, 0]
+    k_lost = int(np.argmax((ph == LOST) & (t >= 2.0)))
+    k_fell = int(np.argmax((L["f_true"][:, 0] < 0.5) & (t >= 2.0)))
+    k_read = int(np.argmax((L["f_measured"][:, 0] < 0.5) & (t >= 2.0)))
+    assert k_read - k_fell == 3 and k_lost == k_read
+    assert L["f_measured"][k_fell + 1, 0] > 20.0  # the ringing cell
+    (loss,) = compute_metrics(L)["lifecycle"]["forearm"]["losses"]
+    assert loss["delay_periods"] == 3 and loss["remade"]
+
+
+def test_all_readings_zero_is_a_loss_not_a_ride_through(campaign):
+    # zero readings for 0.2 s (exactly 0.0, no noise): with the life cycle every contact is declared lost at
+    # the first or second zero, held, re-approached once readings return and made again, no safe stop. A zero can also
+    # be a real loss, which the first zero sample cannot tell from a dead sensor; riding through instead
+    # (no life cycle: the AOB takes the zeros as a real change after gate_accept = 3 gated cycles and flags
+    # them stuck after stuck_samples = 10) commands the torque limits and ends in the sensor-fault safe stop
+    run, sc = _run(campaign, "zero_0.95s")
+    row = run_one(campaign, run)
+    assert row["status"] == "ok" and row["safe_stop"] == 0.0 and row["recovered"] == 1.0
+    L = Experiment(sc).run().log
+    t, ph = L["t"], L["contact_phase"]
+    for j in range(ph.shape[1]):
+        k = int(np.argmax(t >= 0.95))
+        assert ph[k + 1, j] == LOST and ph[-1, j] == LOADED
+    ride = sc.replace(contacts=[type(c)(**{**vars(c), "lifecycle": False, "approach_at": 0.0}) for c in sc.contacts])
+    L = Experiment(ride).run().log
+    assert np.bitwise_or.reduce(L["status"].astype(np.int64)) & int(mc.Status.SAFE_STOP)
+    assert np.abs(L["tau"]).max() >= 0.99 * max(campaign.report["tau_limit"])

@@ -8,6 +8,7 @@ namespace multicontact {
 
 namespace {
 constexpr double kFastLossPeriods = 5.0;  // time constant of y_slow [servo periods]
+constexpr double kSqrt2 = 1.4142135623730951;
 }  // namespace
 
 const char* phaseName(ContactPhase p) {
@@ -137,9 +138,14 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
     const bool weak = y_ok && f_ref > thr && mean < p.loss_fraction * f_ref;
     // moving away while the force exceeds the command is being pushed (a returning surface), not lost
     const bool away = v_ok && v_n < -p.loss_speed && !(y_ok && mean > f_ref);
+    // the fast test on the mean of two readings at k sigma, and on this reading alone at sqrt(2) k sigma:
+    // the same false-alarm rate per sample, Q(sqrt(2) k); the single reading sees a fall one cycle
+    // earlier when the reading before it still carried force (a load cell ringing under a retracting mount)
+    const bool fast_armed = p.fast_loss_fraction > 0 && s.t >= p.ramp_time && y_ok && y_slow > thr && v_ok &&
+                            v_n >= -p.loss_confirm_speed;
     const double fast_level = std::min(p.fast_loss_fraction * y_slow, y_slow - thr);
-    const bool fast = p.fast_loss_fraction > 0 && s.t >= p.ramp_time && y_ok && y_slow > thr && v_ok &&
-                      v_n >= -p.loss_confirm_speed && mean < fast_level;
+    const double single_level = std::min(p.fast_loss_fraction * y_slow, y_slow - kSqrt2 * thr);
+    const bool fast = fast_armed && (mean < fast_level || y < single_level);
     if (weak || away || fast) {
       s.phase = ContactPhase::Lost;
       s.t = 0.0;

@@ -35,7 +35,10 @@
 //   above the threshold (a false alarm per sample Q(sqrt(2) k_sigma), as the touch), while the link
 //   does not move away (v_n >= -loss_confirm_speed: a commanded step down moves it away). Against
 //   the command instead of y_slow it declared a contact still loading through the joints' stiction
-//   lost; with y_slow over ramp_time / 4 the unloading after a re-contact.
+//   lost; with y_slow over ramp_time / 4 the unloading after a re-contact. The reading alone below
+//   min(fast_loss_fraction y_slow, y_slow - sqrt(2) k_sigma sigma) counts too (same false-alarm rate per
+//   sample as the mean at k_sigma): a load cell under a retracting mount rings for 4 ms after the step
+//   (3.5, 32, 12, then -1.9 N), and the mean of the last two first falls a cycle after the reading.
 // A row joining or leaving changes Gamma by what that row's force starts or stops being
 // compensated (J_c,i^T f_c_hat,i, the touch force at a join, the ramped-out force at a
 // release) plus the switch of its commanded acceleration; the rows of the other contacts,
