@@ -187,9 +187,13 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     assert "others_paired" not in first  # the approach at t = 0 has no run without it to compare
     assert loss["others_paired_before"]["table"] < 0.02  # the runs part when the board steps away
     # the loss, read up to the re-approach (the next event): 0.30 N, within the goal; the goal is missed at
-    # the re-contact: the returning board hits the tip (0.87 N after the runs had already parted by 0.53 N)
+    # the re-contact, paired with the run whose board never returns (both lost, held and re-approached
+    # alike: 0.04 N apart before it): 0.87 N, the table's force dipping while the board reloads
     assert loss["others_paired"]["table"] <= 0.5 and re["others_paired"]["table"] <= 1.0
+    assert re["others_paired_before"]["table"] < 0.1
     assert counterfactual_scenario(sc, "loss", "board", loss["t"]).faults == []
+    (away,) = counterfactual_scenario(sc, "join", "board", re["t"]).faults
+    assert away.t_start == sc.faults[0].t_start and away.t_end == np.inf
 
 
 def test_detection_before_the_true_crossing_is_negative_and_loss_delay_counts_periods():

@@ -7,15 +7,20 @@ event causes. The other contact's smoothed true force also ripples by ~0.5 N wit
 same seeds, without the event's cause and takes the difference of the two runs (metrics._others_paired):
 the noise sequences are the same, so the ripple cancels until the runs part.
 
-The cause removed: for an event after a fault started, the faults (a loss, and the re-contact that
-follows it); else, for a join, the contact's scheduled approach (it stays free); for a release, the
-release (it stays loaded). The runs are identical until the cause acts (checked by
-``others_paired_before``, the largest difference over the baseline window before the event: exactly 0
-for a release or a fault, the approach's own effect before a touch).
+The cause removed: for a loss after a fault started, the faults; for a join after a fault started (a
+re-contact), the END of the faults: the faults that started by then last to the end of the run (the
+surface stays away, the readings stay wrong), so both runs lose the contact and hold and re-approach it
+alike and differ only by the re-contact (against the run without the faults the table of lose_contact had
+already parted by 0.53 N before the re-contact: the joints' stick-slip changes while the board is held,
+README); else, for a join, the contact's scheduled approach (it stays free); for a release, the release
+(it stays loaded). The runs are identical until the cause acts (checked by ``others_paired_before``,
+the largest difference over the baseline window before the event: exactly 0 for a release or a fault,
+0 up to the smoothing for a re-contact after the fault's end, the approach's own effect before a touch).
 """
 from __future__ import annotations
 
 import copy
+import math
 
 from multicontact.metrics import compute_metrics, lifecycle_metrics
 
@@ -25,6 +30,12 @@ def counterfactual_scenario(sc, kind: str, contact: str, t: float):
     [s]; None if nothing scheduled or injected caused it (e.g. the first approach at t = 0)."""
     started = [f.t_start for f in sc.faults if f.kind != "start_gap"]
     if started and min(started) <= t:
+        if kind == "join":  # a re-contact: the faults that started by t never end
+            faults = copy.deepcopy(sc.faults)
+            for f in faults:
+                if f.kind != "start_gap" and f.t_start <= t and f.kind != "spike":
+                    f.t_end, f.duration = math.inf, None
+            return sc.replace(faults=faults)
         return sc.replace(faults=[f for f in sc.faults if f.kind == "start_gap"])
     contacts = copy.deepcopy(sc.contacts)
     (c,) = [c for c in contacts if c.name == contact]
