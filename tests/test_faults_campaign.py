@@ -56,7 +56,7 @@ def test_cases_on_dask_and_in_process_agree_with_their_references(tmp_path):
     assert again["new"] == 0 and again["skipped"] == 3  # resumed: the cases are in the table
     for x, y in zip(a["rows"], b["rows"]):
         for k in ("case", "status", "max_tau", "status_seen", "ok_beyond_limits", "error_after", "error_reference",
-                  "paired_after", "recovered", "recovered_unpaired"):
+                  "paired_after", "recovered", "recovered_unpaired", "excess_after", "recovered_excess"):
             vx, vy = x.get(k), y.get(k)
             assert (vx == vy) or (isinstance(vx, float) and math.isnan(vx) and math.isnan(vy)), (k, vx, vy)
     rows = {r["case"]: r for r in b["rows"]}
@@ -105,6 +105,15 @@ def test_fault_metrics_on_a_made_up_log():
     edge = dict(L, f_true=fd + np.where(t[:, None] > 1.5, [2.6, 0.0], 0.0))
     r = fault_metrics(run, Sc(), reference=edge)
     assert r["recovered_unpaired"] == 1.0 and r["paired_after"] == pytest.approx(2.6) and r["recovered"] == 0.0
+    # per contact, how much farther from the command than the reference: contact 1 2.5 N against 0 N
+    assert r["excess_after"] == pytest.approx(2.5) and r["recovered_excess"] == 0.0
+    # contact 0 stuck nearer the command than in the reference (1.3 N off there, 0.2 N here): 1.1 N apart
+    near = dict(L, f_true=fd + np.where(t[:, None] > 1.5, [0.2, 0.0], 0.0))
+    stuck = dict(L, f_true=fd + np.where(t[:, None] > 1.5, [1.3, 0.0], 0.0))
+    r = fault_metrics(near, Sc(), reference=stuck)
+    assert r["paired_after"] == pytest.approx(1.1) and r["recovered"] == 0.0
+    assert r["excess_after"] == pytest.approx(0.0) and r["recovered_excess"] == 1.0  # contact 0 closer by 1.1 N, 1 as close
+    assert fault_metrics(near, Sc(), reference=stuck, diverged=True)["recovered_excess"] == 0.0
     assert math.isnan(fault_metrics(L, Sc())["ok_beyond_limits"])
     assert status_names(1 << 40) == ["bit40"]  # a bit a newer controller adds is still shown
 

@@ -95,7 +95,8 @@ REPORT_KEYS = {"settled_min": 1.0, "settling_median_max": 1.0, "overshoot_max": 
                "tau_limit": None}
 #: the fault columns of a case's row (multicontact.metrics.fault_metrics)
 FAULT_COLUMNS = ("max_tau", "status_seen", "ok_beyond_limits", "safe_stop", "fault_end", "error_after",
-                 "error_reference", "paired_after", "recovered", "recovered_unpaired")
+                 "error_reference", "paired_after", "recovered", "recovered_unpaired", "excess_after",
+                 "recovered_excess")
 
 #: metric columns of a row (overall; per contact the same with a "<contact>." prefix, except steps)
 METRIC_COLUMNS = ("steps", "unsettled", "settled_fraction", "settling_median", "settling_max", "overshoot_max",

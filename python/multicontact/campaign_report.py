@@ -191,11 +191,12 @@ def case_table(campaign, rows: list[dict]) -> list[str]:
              "the case's faults end, and in the same window of the case without its faults (its steady state). "
              "Paired: the largest |mean(f_true - f_true without the faults)| over the contacts in that window, per "
              "contact (same commands, same seeds); recovered: paired within 1 N (in brackets the unpaired "
-             "reading: the two errors within 1 N). OK beyond limits: cycles with status 0 and some |tau_j| above "
+             "reading: the two errors within 1 N). Excess: the largest |mean(f_true - f_desired)| minus the same of "
+             "the case without its faults, per contact (how much farther from its command; < 0: closer). OK beyond limits: cycles with status 0 and some |tau_j| above "
              + (f"`tau_limit` = {lim} N m" if lim else "a limit (none given: `[report] tau_limit`)") + ".", "",
              "| case | seed | status | diverged at [s] | max abs tau [N m] | status bits seen | OK cycles beyond "
-             "limits | force error after / reference [N] | paired [N] | recovered | safe stop |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "limits | force error after / reference [N] | paired [N] | recovered | excess [N] | safe stop |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ss = _f(r, "safe_stop")
         lines.append(f"| {r.get('case', '')} | {r.get('seed')} | {r.get('status')} | "
@@ -205,6 +206,7 @@ def case_table(campaign, rows: list[dict]) -> list[str]:
                      f"{_fmt(_f(r, 'error_reference'))} | {_fmt(_f(r, 'paired_after'))} | "
                      f"{ {1.0: 'yes', 0.0: 'no'}.get(_f(r, 'recovered'), '-') } "
                      f"({ {1.0: 'yes', 0.0: 'no'}.get(_f(r, 'recovered_unpaired'), '-') }) | "
+                     f"{_fmt(_f(r, 'excess_after'))} | "
                      f"{'n/a (no safe-stop bit)' if math.isnan(ss) else ('yes' if ss else 'no')} |")
     lines.append("")
     return lines

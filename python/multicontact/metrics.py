@@ -485,6 +485,22 @@ def paired_force_difference(L: dict, ref: dict, t_mid: float, half: float = RECO
     return float(np.max(np.abs(out[0] - out[1])))
 
 
+def excess_force_error(L: dict, ref: dict, t_mid: float, half: float = RECOVERY_WINDOW / 2) -> float:
+    """The largest |mean(f_true - f_desired)| - |the same of ``ref``| over the contacts in [t_mid - half,
+    t_mid + half]: per contact, how much farther from its command this run's force is than the run
+    without the faults (< 0: closer). The PUMA's joint stiction leaves a fault-free contact up to 1.3 N off
+    its command (4.2 static, compressed squares), and a fault can leave it stuck elsewhere, nearer the
+    command: the paired difference counts that as harm, this does not. NaN if either log does not reach it."""
+    out = []
+    for X in (L, ref):
+        t = np.asarray(X["t"])
+        if t[-1] < t_mid + half - 1e-9:
+            return float("nan")
+        sel = (t >= t_mid - half) & (t < t_mid + half)
+        out.append(np.abs((np.asarray(X["f_true"])[sel] - np.asarray(X["f_desired"])[sel]).mean(axis=0)))
+    return float(np.max(out[0] - out[1]))
+
+
 def fault_end(sc) -> float | None:
     """When the scenario's faults are over: the latest finite window end (a start gap: 0); None
     without a fault or if one lasts to the end."""
@@ -504,7 +520,9 @@ def fault_metrics(L: dict, sc, tau_limit=None, reference: dict | None = None, di
     steady state), ``paired_after`` (paired_force_difference there: per contact, this run's force against
     the reference's) and ``recovered`` (``paired_after`` <= 1 N and not ``diverged``), ``recovered_unpaired``
     (|error_after - error_reference| <= 1 N: it compares the worst contact of each run, not necessarily
-    the same one, and a window on a command edge reads the edge's transient in both)."""
+    the same one, and a window on a command edge reads the edge's transient in both), ``excess_after``
+    (excess_force_error there: per contact, how much farther from the command than the reference) and
+    ``recovered_excess`` (``excess_after`` <= 1 N and not ``diverged``)."""
     import multicontact as mc
     tau = np.asarray(L["tau"])
     st = np.asarray(L["status"]).astype(np.int64)
@@ -526,14 +544,17 @@ def fault_metrics(L: dict, sc, tau_limit=None, reference: dict | None = None, di
                                 else float("nan"))
         r["paired_after"] = (paired_force_difference(L, reference, te + RECOVERY_DELAY) if reference is not None
                              else float("nan"))
+        r["excess_after"] = (excess_force_error(L, reference, te + RECOVERY_DELAY) if reference is not None
+                             else float("nan"))
         if diverged or not np.isfinite(r["error_after"]):  # diverged (before or after)
-            r["recovered"] = r["recovered_unpaired"] = 0.0
+            r["recovered"] = r["recovered_unpaired"] = r["recovered_excess"] = 0.0
         elif not np.isfinite(r["error_reference"]):
-            r["recovered"] = r["recovered_unpaired"] = float("nan")
+            r["recovered"] = r["recovered_unpaired"] = r["recovered_excess"] = float("nan")
         else:
             r["recovered"] = float(r["paired_after"] <= 1.0)
             r["recovered_unpaired"] = float(abs(r["error_after"] - r["error_reference"]) <= 1.0)
+            r["recovered_excess"] = float(r["excess_after"] <= 1.0)
     else:
-        r["error_after"] = r["error_reference"] = r["paired_after"] = float("nan")
-        r["recovered"] = r["recovered_unpaired"] = float("nan")
+        r["error_after"] = r["error_reference"] = r["paired_after"] = r["excess_after"] = float("nan")
+        r["recovered"] = r["recovered_unpaired"] = r["recovered_excess"] = float("nan")
     return r
