@@ -194,6 +194,37 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     assert counterfactual_scenario(sc, "loss", "board", loss["t"]).faults == []
     (away,) = counterfactual_scenario(sc, "join", "board", re["t"]).faults
     assert away.t_start == sc.faults[0].t_start and away.t_end == np.inf
+    # the re-contact stops the approach's sliding joints: a step input disturbance on the table's row, its
+    # AOB's active state falls by ~1 m/s^2 within 0.2 s (in the run whose board never returns it stays)
+    from multicontact.metrics import smooth
+    L1 = Experiment(counterfactual_scenario(sc, "join", "board", re["t"])).run().log
+    t = L["t"]
+    k0, k1 = np.searchsorted(t, re["t"]), np.searchsorted(t, re["t"] + 0.2)
+    p, p1 = smooth(L["active_state"][:, 0]), smooth(L1["active_state"][:, 0])
+    assert p[k0] - p[k1] > 0.5 and abs(p1[k0] - p1[k1]) < 0.3
+
+
+def test_the_tables_drift_while_the_board_is_held_is_the_joints_stiction(lose_contact):
+    # what the loss does to the table (lose_contact, paired with the run without the fault): the PUMA's
+    # Coulomb joint friction (plant only) sticks or slides differently once the board's row is a damping
+    # hold: joint 1 (26 N m) slides in 80 % of the fault-free run's cycles and sticks in all of the hold's.
+    # Without that friction the decoupling holds on the plant too: the table moves < 0.05 N (0.01 N) while
+    # the board is lost and held, with the same noise
+    from multicontact.metrics import smooth
+    sc, L, met = lose_contact
+    ref = Experiment(sc.replace(faults=[])).run().log
+    t = L["t"]
+    hold = (t > 1.52) & (t < 1.70)
+    stuck = lambda X: np.mean(np.abs(X["qd"][hold, 0]) < 1e-5)
+    assert stuck(L) == 1.0 and stuck(ref) < 0.5
+    d = smooth(L["f_true"][:, 0]) - smooth(ref["f_true"][:, 0])
+    assert np.max(np.abs(d[(t >= 1.5) & (t < 1.8)])) > 0.3  # 0.49 N
+    data = _data()
+    data["robot"]["joint_coulomb"] = False
+    free = parse_scenario(data)
+    L, ref = Experiment(free).run().log, Experiment(free.replace(faults=[])).run().log
+    d = smooth(L["f_true"][:, 0]) - smooth(ref["f_true"][:, 0])
+    assert np.max(np.abs(d[(t >= 1.5) & (t < 1.8)])) < 0.05
 
 
 def test_detection_before_the_true_crossing_is_negative_and_loss_delay_counts_periods():
