@@ -168,6 +168,42 @@ def test_no_false_detection_in_a_million_noise_samples():
     assert c2.contact_phase("tip") != Ph.APPROACHING  # falsely touched (and then lost)
 
 
+def test_no_false_loss_in_a_million_noise_samples():
+    """Loaded at 5 N (the fault campaign's small command, loss_fraction 0.1), 10^6 readings of 5 N plus
+    noise of variance 0.6 N^2 (seeded) at a standstill: never declared lost. The fast test reads the mean
+    of two readings at k sigma below its 5-period low-pass and each reading alone at sqrt(2) k sigma (a
+    false alarm per sample Q(sqrt(2) k) = 7.6e-9 each at k = 4); at k = 2 (and fast_loss_fraction 0.8, so that
+    the level is k sigma's) the same readings trip it."""
+    q, v, fd = Q0, np.zeros(6), np.array([5.0])
+    rng = np.random.default_rng(2009)
+    noise = 5.0 + rng.normal(0.0, np.sqrt(VAR), 1_000_000)
+    y = np.zeros(1)
+
+    def loaded(**life):
+        c = controller(loss_fraction=0.1, **life)
+        c.approach("tip", 0.02)
+        for i in range(200):  # touched at once, the ramp done (a bit-identical reading would be stuck)
+            y[0] = 5.0 + 1e-3 * (-1) ** i
+            c.update(q, v, y, fd)
+        assert c.contact_phase("tip") == Ph.LOADED
+        return c
+
+    c = loaded()
+    seen = 0
+    for x in noise:
+        y[0] = x
+        seen |= c.update(q, v, y, fd)
+    assert c.contact_phase("tip") == Ph.LOADED
+    assert not seen & (mc.Status.SAFE_STOP | mc.Status.CONTACT_LOST)  # the life cycle ran every cycle
+    c = loaded(k_sigma=2.0, fast_loss_fraction=0.8)
+    for x in noise[:20000]:
+        y[0] = x
+        c.update(q, v, y, fd)
+        if c.contact_phase("tip") == Ph.LOST:
+            break
+    assert c.contact_phase("tip") == Ph.LOST
+
+
 def test_loss_path():
     """Loaded at 10 N, the surface vanishes: lost within 2 servo periods, the row leaves the
     contact space at once, CONTACT_LOST is reported, the damping row holds the link: its
