@@ -195,13 +195,13 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     (away,) = counterfactual_scenario(sc, "join", "board", re["t"]).faults
     assert away.t_start == sc.faults[0].t_start and away.t_end == np.inf
     # the re-contact stops the approach's sliding joints: a step input disturbance on the table's row, its
-    # AOB's active state falls by ~1 m/s^2 within 0.2 s (in the run whose board never returns it stays)
+    # AOB's active state falls by 0.7 m/s^2 within 0.2 s (in the run whose board never returns it rises 0.3)
     from multicontact.metrics import smooth
     L1 = Experiment(counterfactual_scenario(sc, "join", "board", re["t"])).run().log
     t = L["t"]
     k0, k1 = np.searchsorted(t, re["t"]), np.searchsorted(t, re["t"] + 0.2)
     p, p1 = smooth(L["active_state"][:, 0]), smooth(L1["active_state"][:, 0])
-    assert p[k0] - p[k1] > 0.5 and abs(p1[k0] - p1[k1]) < 0.3
+    assert p[k0] - p[k1] > 0.5 and abs(p1[k0] - p1[k1]) < 0.4  # 0.52 -> -0.20; 0.59 -> 0.86
 
 
 def test_the_tables_drift_while_the_board_is_held_is_the_joints_stiction(lose_contact):

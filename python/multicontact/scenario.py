@@ -313,7 +313,8 @@ CONTACT = _keys(
                        "also the re-approach delay"),
                       ("hold_speed", "m/s", "see hold_time"),
                       ("fast_loss_fraction", "", "after the ramp, also lost when the mean reading < min(this x y, "
-                       "y - k_sigma sigma), y the reading low-passed over 5 periods, while not moving away (0: off)"),
+                       "y - k_sigma sigma), or the reading alone < min(this x y, y - sqrt(2) k_sigma sigma), y the "
+                       "reading low-passed over 5 periods, while not moving away (0: off)"),
                       ("loss_confirm_speed", "m/s", "the fast loss test needs v_n >= -this (not moving away)"),
                       ("reapproach_speed", "m/s", "> 0: the controller approaches a lost contact held for hold_time "
                        "again itself, at this speed (0: off; the loop's `reapproach` is the other way)"),
