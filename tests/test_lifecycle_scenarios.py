@@ -194,8 +194,8 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     assert counterfactual_scenario(sc, "loss", "board", loss["t"]).faults == []
     (away,) = counterfactual_scenario(sc, "join", "board", re["t"]).faults
     assert away.t_start == sc.faults[0].t_start and away.t_end == np.inf
-    # the re-contact stops the approach's sliding joints: a step input disturbance on the table's row, its
-    # AOB's active state falls by 0.7 m/s^2 within 0.2 s (in the run whose board never returns it rises 0.3)
+    # the re-contact is a step input disturbance on the table's row (its cause is not established: README),
+    # its AOB's active state falls by 0.7 m/s^2 within 0.2 s (in the run whose board never returns it rises 0.3)
     from multicontact.metrics import smooth
     L1 = Experiment(counterfactual_scenario(sc, "join", "board", re["t"])).run().log
     t = L["t"]
