@@ -227,6 +227,31 @@ def test_the_tables_drift_while_the_board_is_held_is_the_joints_stiction(lose_co
     assert np.max(np.abs(d[(t >= 1.5) & (t < 1.8)])) < 0.05
 
 
+def test_the_board_sensors_noise_reaches_the_table_through_the_wrist_sensor():
+    # with the table's load cell noise-free and the board's sensor noisy (0.6 N^2), the re-contact moves the
+    # table 0.34 N with the board read by the wrist sensor (which also reads the table tip's friction along
+    # the board's normal) and 0.01 N with the board read by a load cell under its plate; the loss 0.00 N in
+    # both. (The cell, under the mount's step back, rings and sees the touch 3 periods after the true force:
+    # the reason the scene keeps the wrist sensor.)
+    from multicontact.counterfactual import paired_lifecycle_metrics
+
+    def board_events(cell):
+        data = _data()
+        data["sensors"]["table_cell"]["noise_variance"] = 0.0
+        if cell:
+            data["sensors"]["board_cell"] = {"type": "load_cell", "object": "board", "noise_variance": 0.6}
+            data["contacts"][1]["sensor"] = "board_cell"
+            data["sensors"]["wrist"]["noise_variance"] = 0.0
+        life = paired_lifecycle_metrics(parse_scenario(data))["lifecycle"]["board"]
+        (loss,), (_, re) = life["losses"], life["detections"]
+        return loss["others_paired"]["table"], re["others_paired"]["table"], re["delay_periods"]
+
+    wrist, cell = board_events(False), board_events(True)
+    assert wrist[0] < 0.05 and cell[0] < 0.05
+    assert wrist[1] > 0.2 and cell[1] < 0.05
+    assert cell[2] == 3 and wrist[2] <= 2
+
+
 def test_detection_before_the_true_crossing_is_negative_and_loss_delay_counts_periods():
     from multicontact.metrics import lifecycle_metrics
     n = 200
