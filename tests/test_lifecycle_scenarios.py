@@ -187,9 +187,69 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     assert "others_paired" not in first  # the approach at t = 0 has no run without it to compare
     assert loss["others_paired_before"]["table"] < 0.02  # the runs part when the board steps away
     # the loss, read up to the re-approach (the next event): 0.30 N, within the goal; the goal is missed at
-    # the re-contact: the returning board hits the tip (0.87 N after the runs had already parted by 0.53 N)
+    # the re-contact, paired with the run whose board never returns (both lost, held and re-approached
+    # alike: 0.04 N apart before it): 0.87 N, the table's force dipping while the board reloads
     assert loss["others_paired"]["table"] <= 0.5 and re["others_paired"]["table"] <= 1.0
+    assert re["others_paired_before"]["table"] < 0.1
     assert counterfactual_scenario(sc, "loss", "board", loss["t"]).faults == []
+    (away,) = counterfactual_scenario(sc, "join", "board", re["t"]).faults
+    assert away.t_start == sc.faults[0].t_start and away.t_end == np.inf
+    # the re-contact is a step input disturbance on the table's row (its cause is not established: README),
+    # its AOB's active state falls by 0.7 m/s^2 within 0.2 s (in the run whose board never returns it rises 0.3)
+    from multicontact.metrics import smooth
+    L1 = Experiment(counterfactual_scenario(sc, "join", "board", re["t"])).run().log
+    t = L["t"]
+    k0, k1 = np.searchsorted(t, re["t"]), np.searchsorted(t, re["t"] + 0.2)
+    p, p1 = smooth(L["active_state"][:, 0]), smooth(L1["active_state"][:, 0])
+    assert p[k0] - p[k1] > 0.5 and abs(p1[k0] - p1[k1]) < 0.4  # 0.52 -> -0.20; 0.59 -> 0.86
+
+
+def test_the_tables_drift_while_the_board_is_held_is_the_joints_stiction(lose_contact):
+    # what the loss does to the table (lose_contact, paired with the run without the fault): the PUMA's
+    # Coulomb joint friction (plant only) sticks or slides differently once the board's row is a damping
+    # hold: joint 1 (26 N m) slides in 80 % of the fault-free run's cycles and sticks in all of the hold's.
+    # Without that friction the decoupling holds on the plant too: the table moves < 0.05 N (0.01 N) while
+    # the board is lost and held, with the same noise
+    from multicontact.metrics import smooth
+    sc, L, met = lose_contact
+    ref = Experiment(sc.replace(faults=[])).run().log
+    t = L["t"]
+    hold = (t > 1.52) & (t < 1.70)
+    stuck = lambda X: np.mean(np.abs(X["qd"][hold, 0]) < 1e-5)
+    assert stuck(L) == 1.0 and stuck(ref) < 0.5
+    d = smooth(L["f_true"][:, 0]) - smooth(ref["f_true"][:, 0])
+    assert np.max(np.abs(d[(t >= 1.5) & (t < 1.8)])) > 0.3  # 0.49 N
+    data = _data()
+    data["robot"]["joint_coulomb"] = False
+    free = parse_scenario(data)
+    L, ref = Experiment(free).run().log, Experiment(free.replace(faults=[])).run().log
+    d = smooth(L["f_true"][:, 0]) - smooth(ref["f_true"][:, 0])
+    assert np.max(np.abs(d[(t >= 1.5) & (t < 1.8)])) < 0.05
+
+
+def test_the_board_sensors_noise_reaches_the_table_through_the_wrist_sensor():
+    # with the table's load cell noise-free and the board's sensor noisy (0.6 N^2), the re-contact moves the
+    # table 0.34 N with the board read by the wrist sensor (which also reads the table tip's friction along
+    # the board's normal) and 0.01 N with the board read by a load cell under its plate; the loss 0.00 N in
+    # both. (The cell, under the mount's step back, rings and sees the touch 3 periods after the true force:
+    # the reason the scene keeps the wrist sensor.)
+    from multicontact.counterfactual import paired_lifecycle_metrics
+
+    def board_events(cell):
+        data = _data()
+        data["sensors"]["table_cell"]["noise_variance"] = 0.0
+        if cell:
+            data["sensors"]["board_cell"] = {"type": "load_cell", "object": "board", "noise_variance": 0.6}
+            data["contacts"][1]["sensor"] = "board_cell"
+            data["sensors"]["wrist"]["noise_variance"] = 0.0
+        life = paired_lifecycle_metrics(parse_scenario(data))["lifecycle"]["board"]
+        (loss,), (_, re) = life["losses"], life["detections"]
+        return loss["others_paired"]["table"], re["others_paired"]["table"], re["delay_periods"]
+
+    wrist, cell = board_events(False), board_events(True)
+    assert wrist[0] < 0.05 and cell[0] < 0.05
+    assert wrist[1] > 0.2 and cell[1] < 0.05
+    assert cell[2] == 3 and wrist[2] <= 2
 
 
 def test_detection_before_the_true_crossing_is_negative_and_loss_delay_counts_periods():
