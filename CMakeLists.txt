@@ -155,6 +155,11 @@ if(MULTICONTACT_CPP_TESTS)
     target_link_libraries(bench_cycle PRIVATE multicontact pinocchio::pinocchio_default)
     target_compile_definitions(bench_cycle PRIVATE MULTICONTACT_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/multicontact/models")
   endif()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_inverse.cpp)
+    add_executable(bench_inverse bench/bench_inverse.cpp)
+    target_link_libraries(bench_inverse PRIVATE multicontact)
+    target_compile_definitions(bench_inverse PRIVATE MULTICONTACT_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/python/multicontact/models")
+  endif()
 endif()
 
 # --- installed C++ package (headers, static library, CMake config) --------------------

@@ -1,5 +1,7 @@
 #include "multicontact/contact_space.hpp"
 
+#include <algorithm>
+
 namespace multicontact {
 
 ContactSpace::ContactSpace(int nv, int n)
@@ -24,14 +26,43 @@ void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowM
                  SupportSpace* ss) {
   const bool supported = ss && ss->m > 0;
   const Eigen::RowVectorXd& bias = supported ? ss->e : rd.h_w;
+  const int nv = static_cast<int>(J.cols());
+  // A row equal to an earlier one (a duplicated contact: same link, point and normal) shares
+  // that row's solve and products, which would repeat the same arithmetic on the same
+  // numbers. Candidates by the sum of the row (one vectorised pass), then compared in full.
+  // Up to kShareRows rows (the controller's limit; more: no sharing).
+  constexpr int kShareRows = 64;
+  int same[kShareRows];
+  double sums[kShareRows];
+  const bool share = k <= kShareRows;
+  for (int i = 0; share && i < k; ++i) {
+    same[i] = -1;
+    sums[i] = J.row(i).sum();
+    for (int j = 0; j < i && same[i] < 0; ++j)
+      if (same[j] < 0 && sums[j] == sums[i] && std::equal(J.row(i).data(), J.row(i).data() + nv, J.row(j).data()))
+        same[i] = j;
+  }
+  auto copyOf = [&](int i) { return share ? same[i] : -1; };
   for (int i = 0; i < k; ++i) {
+    if (copyOf(i) >= 0) {
+      W.row(i) = W.row(same[i]);
+      t(i) = t(same[i]);
+      continue;
+    }
     W.row(i) = J.row(i);
     rightSolveTree(rd.L, model.dofParent(), W.row(i));
     t(i) = W.row(i).dot(bias);
   }
   if (supported) projectOnSupports(*ss, k, W);
-  for (int i = 0; i < k; ++i)
+  for (int i = 0; i < k; ++i) {
+    if (copyOf(i) >= 0) {  // M's row i is row same[i]'s (j < i read back by symmetry)
+      const int p = same[i];
+      for (int j = 0; j < i; ++j) M(i, j) = M(j, i) = M(p, j);
+      M(i, i) = M(p, p);
+      continue;
+    }
     for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = W.row(i).dot(W.row(j));
+  }
 }
 
 void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSpace& cs,
