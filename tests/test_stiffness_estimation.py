@@ -116,7 +116,7 @@ def test_estimation_off_by_default_and_bad_options(design):
     assert not c.params.stiffness.enabled and math.isnan(c.stiffness_estimate)
     c = make_aob(design, stiffness_estimation=True)
     s = c.params.stiffness
-    assert s.enabled and s.k_min == pytest.approx(0.1 * KS) and s.k_max == pytest.approx(10 * KS)
+    assert s.enabled and s.k_min == pytest.approx(0.2 * KS) and s.k_max == pytest.approx(5 * KS)
     assert c.stiffness_estimate == KS and c.stiffness_stddev == pytest.approx(KS)
     for opts, word in (({"k_min": -1.0}, "k_min"), ({"k_min": 5000.0, "k_max": 4000.0}, "k_max"),
                        ({"time_constant": 0.001}, "time_constant"), ({"v_min": 0.0}, "v_min"),

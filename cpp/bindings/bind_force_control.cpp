@@ -95,19 +95,24 @@ void bind_force_control(nb::module_& m) {
       .def(
           "__init__",
           [](StiffnessEstimatorParams* p, bool enabled, double k_min, double k_max, double time_constant,
-             double v_min, double redesign_fraction, double significance) {
+             double v_min, double redesign_fraction, double significance, double f_min, double consistency) {
             new (p) StiffnessEstimatorParams{enabled, k_min, k_max, time_constant, v_min, redesign_fraction,
-                                             significance};
+                                             significance, f_min, consistency};
           },
           "enabled"_a = false, "k_min"_a = StiffnessEstimatorParams().k_min,
           "k_max"_a = StiffnessEstimatorParams().k_max,
           "time_constant"_a = StiffnessEstimatorParams().time_constant,
           "v_min"_a = StiffnessEstimatorParams().v_min,
           "redesign_fraction"_a = StiffnessEstimatorParams().redesign_fraction,
-          "significance"_a = StiffnessEstimatorParams().significance)
+          "significance"_a = StiffnessEstimatorParams().significance,
+          "f_min"_a = StiffnessEstimatorParams().f_min, "consistency"_a = StiffnessEstimatorParams().consistency)
       .def_rw("enabled", &StiffnessEstimatorParams::enabled, "estimate k_s and re-design on line")
-      .def_rw("k_min", &StiffnessEstimatorParams::k_min, "lower bound [N/m] (NaN: ks / 10)")
-      .def_rw("k_max", &StiffnessEstimatorParams::k_max, "upper bound [N/m] (NaN: 10 ks)")
+      .def_rw("k_min", &StiffnessEstimatorParams::k_min, "lower bound [N/m] (NaN: ks / 5)")
+      .def_rw("k_max", &StiffnessEstimatorParams::k_max, "upper bound [N/m] (NaN: 5 ks)")
+      .def_rw("f_min", &StiffnessEstimatorParams::f_min,
+              "least force estimate for a reading to be used [N] (NaN: 3 sqrt(R); -inf: all)")
+      .def_rw("consistency", &StiffnessEstimatorParams::consistency,
+              "largest mean normalised residual before the AOB falls back to its nominal model (inf: off)")
       .def_rw("time_constant", &StiffnessEstimatorParams::time_constant, "forgetting while moving [s]")
       .def_rw("v_min", &StiffnessEstimatorParams::v_min, "excitation gate on |v_normal| [m/s]")
       .def_rw("redesign_fraction", &StiffnessEstimatorParams::redesign_fraction,
@@ -197,6 +202,10 @@ void bind_force_control(nb::module_& m) {
                    "on-line stiffness estimate [N/m] (NaN when estimation is off)")
       .def_prop_ro("stiffness_stddev", &Aob::stiffnessStddev,
                    "standard deviation of the stiffness estimate [N/m] (NaN when off)")
+      .def_prop_ro("nominal_stiffness", &Aob::nominalStiffness,
+                   "the nominal k_s (constructor / set_model_stiffness): the stiffness estimate's fallback")
+      .def_prop_ro("stiffness_residual", [](const Aob& a) { return a.stiffnessEstimator().residual(); },
+                   "mean normalised residual of the stiffness regression (1: the data fit the spring)")
       .def_prop_ro("stiffness_updates", [](const Aob& a) { return a.stiffnessEstimator().updates(); },
                    "regression updates of the stiffness estimate since the last reset (moving contact)")
       .def_prop_ro(
@@ -211,6 +220,7 @@ void bind_force_control(nb::module_& m) {
             d["recovering"] = c.recovering;
             d["velocity_limited"] = c.velocity_limited;
             d["redesigned"] = c.redesigned;
+            d["fallbacks"] = c.fallbacks;
             return d;
           },
           "plausibility findings since the last reset (dict of counts)")

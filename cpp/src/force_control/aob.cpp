@@ -119,6 +119,7 @@ AobParams aobDesign(double settling_time, double ks, double h) {
 
 Aob::Aob(const AobParams& params) : p_(params) {
   build();
+  ks_nominal_ = p_.ks;
   est_.configure(p_.stiffness, p_.h, p_.ks);
   p_.stiffness = est_.params();  // the resolved bounds
   buf_.assign(static_cast<std::size_t>(p_.window), 0.0);
@@ -202,6 +203,7 @@ void Aob::setNoise(double R_init, bool fixed_R) {
 void Aob::setModelStiffness(double ks) {
   if (!std::isfinite(ks) || ks <= 0.0) bad("stiffness ks must be finite and > 0 (got " + num(ks) + ")");
   applyStiffness(ks);
+  ks_nominal_ = ks;
 }
 
 void Aob::applyStiffness(double ks) {
@@ -446,13 +448,30 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
     P_ = P1;
   }
 
-  // on-line stiffness (aob.md sec. 10): readings the observer used, the normal velocity;
-  // re-design once the estimate is off the model by more than redesign_fraction and by
-  // more than `significance` standard deviations
+  // on-line stiffness (aob.md sec. 10): readings the observer used, the normal velocity,
+  // this cycle's force estimate (loaded contact); re-design once the estimate is off the
+  // model by more than redesign_fraction and by more than `significance` standard
+  // deviations; while the data do not fit the spring: the nominal model
   if (p_.stiffness.enabled) {
-    est_.update(y, correct && faults_ == kSensorPlausible, v_normal, R_);
+    // while the variance window fills, R_init is a guess: the regression weighs the readings
+    // by at least the variance of the samples the window has (a too small R makes it
+    // over-confident: 4.1's sliding noise is 100 N^2, R_init 1 N^2), from the gate's warm-up on
+    double R_est = R_;
+    bool r_known = true;
+    if (!p_.fixed_R && count_ < buf_.size()) {
+      r_known = count_ >= static_cast<std::size_t>(kAobGateWarmup);
+      if (r_known) R_est = std::max(R_, windowVariance());
+    }
+    est_.update(y, correct && faults_ == kSensorPlausible && r_known, v_normal, R_est, x_(0));
     const double k = est_.estimate(), dk = std::abs(k - p_.ks);
-    if (dk > p_.stiffness.redesign_fraction * p_.ks && dk > p_.stiffness.significance * est_.stddev()) {
+    if (!est_.trusted()) {
+      if (p_.ks != ks_nominal_) {
+        const double s = p_.ks / ks_nominal_;
+        applyStiffness(ks_nominal_);
+        r *= s;
+        ++counts_.fallbacks;
+      }
+    } else if (dk > p_.stiffness.redesign_fraction * p_.ks && dk > p_.stiffness.significance * est_.stddev()) {
       const double s = p_.ks / k;
       applyStiffness(k);
       r *= s;  // r = Lc f_desired with the new Lc

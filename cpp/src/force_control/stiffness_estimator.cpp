@@ -26,8 +26,8 @@ std::string num(double v) {
 
 void StiffnessEstimator::configure(const StiffnessEstimatorParams& p, double h, double ks0) {
   StiffnessEstimatorParams q = p;
-  if (std::isnan(q.k_min)) q.k_min = 0.1 * ks0;
-  if (std::isnan(q.k_max)) q.k_max = 10.0 * ks0;
+  if (std::isnan(q.k_min)) q.k_min = 0.2 * ks0;
+  if (std::isnan(q.k_max)) q.k_max = 5.0 * ks0;
   if (!std::isfinite(q.k_min) || q.k_min <= 0.0) bad("k_min must be finite and > 0 (got " + num(q.k_min) + ")");
   if (!std::isfinite(q.k_max) || q.k_max <= q.k_min)
     bad("k_max must be finite and > k_min (got k_min = " + num(q.k_min) + ", k_max = " + num(q.k_max) + ")");
@@ -38,6 +38,10 @@ void StiffnessEstimator::configure(const StiffnessEstimatorParams& p, double h, 
     bad("redesign_fraction must lie in (0, 1) (got " + num(q.redesign_fraction) + ")");
   if (!std::isfinite(q.significance) || q.significance <= 0.0)
     bad("significance must be finite and > 0 (got " + num(q.significance) + ")");
+  if (q.f_min == std::numeric_limits<double>::infinity())
+    bad("f_min must be < inf (NaN: 3 sqrt(R); -inf: every reading; got " + num(q.f_min) + ")");
+  if (std::isnan(q.consistency) || q.consistency <= 1.0)
+    bad("consistency must be > 1 (inf: off; got " + num(q.consistency) + ")");
   p_ = q;
   h_ = h;
   lambda_ = std::exp(-h / q.time_constant);
@@ -54,11 +58,15 @@ void StiffnessEstimator::reset(double f, double k0) {
   s_ = v_prev_ = 0.0;
   have_v_ = false;
   updates_ = 0;
+  nis_ = 1.0;
+  trusted_ = true;
 }
+
+double StiffnessEstimator::estimate() const { return std::min(std::max(theta_(0), p_.k_min), p_.k_max); }
 
 double StiffnessEstimator::stddev() const { return std::sqrt(std::max(P_(0, 0), 0.0)); }
 
-bool StiffnessEstimator::update(double y, bool y_used, double v, double R) {
+bool StiffnessEstimator::update(double y, bool y_used, double v, double R, double f_hat) {
   if (!std::isfinite(v)) {  // the displacement's origin is lost: re-learn the offset
     have_v_ = false;
     P_(0, 1) = P_(1, 0) = 0.0;
@@ -69,22 +77,29 @@ bool StiffnessEstimator::update(double y, bool y_used, double v, double R) {
   v_prev_ = v;
   have_v_ = true;
   if (!y_used || !std::isfinite(y) || !(std::abs(v) >= p_.v_min) || !std::isfinite(R) || R <= 0.0) return false;
+  // unloaded: out of contact the spring does not act (f = 0 whatever s)
+  const double f_min = std::isnan(p_.f_min) ? 3.0 * std::sqrt(R) : p_.f_min;
+  if (!(f_hat >= f_min)) return false;
   // weighted RLS step on y = [s, 1] theta
   const Eigen::Vector2d phi(s_, 1.0);
   const Eigen::Vector2d Pphi = P_ * phi;
   const double S = phi.dot(Pphi) + R;
   const double e = y - phi.dot(theta_);
   const Eigen::Vector2d K = Pphi / S;
+  nis_ = lambda_ * nis_ + (1.0 - lambda_) * std::min(e * e / S, 1e6);  // bounded: one outlier cannot stick
+  if (nis_ > p_.consistency) trusted_ = false;
+  else if (nis_ < 0.5 * p_.consistency) trusted_ = true;
   theta_ += K * e;
   P_ -= K * Pphi.transpose();
   P_ = (0.5 * (P_ + P_.transpose()) / lambda_).eval();
-  // bounded covariance (forgetting never widens beyond the prior) and estimate
+  // bounded covariance (forgetting never widens beyond the prior); the estimate is bounded
+  // on output (estimate()), theta stays the regression's own, so that its residual keeps
+  // measuring the fit of the spring even where the truth lies beyond a bound
   if (P_(0, 0) > P0_k_) {
     const double c = std::sqrt(P0_k_ / P_(0, 0));
     P_.row(0) *= c;
     P_.col(0) *= c;
   }
-  theta_(0) = std::min(std::max(theta_(0), p_.k_min), p_.k_max);
   ++updates_;
   return true;
 }

@@ -36,7 +36,8 @@ PLAUSIBILITY_KEYS = ("gate", "gate_floor", "gate_accept", "stuck_samples", "max_
 #: The on-line variance estimators (aob.md sections 3 and 9); the first is the default.
 VARIANCE_ESTIMATORS = ("differences", "readings")
 #: The options of the on-line stiffness estimation (StiffnessEstimatorParams, aob.md section 10).
-STIFFNESS_KEYS = ("k_min", "k_max", "time_constant", "v_min", "redesign_fraction", "significance")
+STIFFNESS_KEYS = ("k_min", "k_max", "time_constant", "v_min", "redesign_fraction", "significance", "f_min",
+                  "consistency")
 
 
 def _positive(name: str, value: float) -> float:

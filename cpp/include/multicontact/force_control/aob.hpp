@@ -29,7 +29,8 @@
 //
 // Optional (params.stiffness.enabled): the contact stiffness is estimated on line from the
 // readings and v_normal (StiffnessEstimator) and the AOB re-designs itself for it, keeping
-// its closed-loop poles (aob.md section 10).
+// its closed-loop poles (aob.md section 10); while the data do not fit the spring it falls
+// back to its nominal model (the constructor's or setModelStiffness's k_s).
 #pragma once
 
 #include <Eigen/Core>
@@ -113,6 +114,7 @@ struct AobCounts {
   long recovering = 0;        ///< cycles with a clipped (bounded) correction
   long velocity_limited = 0;  ///< cycles in which v_max limited u
   long redesigned = 0;        ///< re-designs for an estimated stiffness
+  long fallbacks = 0;         ///< returns to the nominal model (inconsistent stiffness data)
 };
 
 /// 2 % settling time of a critically damped continuous pair: t_s = kAobSettling2Pct / wn
@@ -173,6 +175,8 @@ class Aob : public ForceController {
   /// stiffness estimator (if enabled) re-designs through the same, allocation-free step.
   void setModelStiffness(double ks);
   double modelStiffness() const { return p_.ks; }  ///< k_s of the design in use [N/m]
+  /// The nominal k_s (constructor / setModelStiffness), the stiffness estimate's fallback.
+  double nominalStiffness() const { return ks_nominal_; }
   /// The on-line estimate [N/m] and its standard deviation (NaN when estimation is off).
   double stiffnessEstimate() const;
   double stiffnessStddev() const;
@@ -218,6 +222,7 @@ class Aob : public ForceController {
   Eigen::Vector4d Lr_ = Eigen::Vector4d::Zero();
   Eigen::Matrix4d Qm_ = Eigen::Matrix4d::Zero();
   double Lc_ = 0.0;
+  double ks_nominal_ = 0.0;
 
   Eigen::Vector4d x_ = Eigen::Vector4d::Zero();
   Eigen::Matrix4d P_ = Eigen::Matrix4d::Zero();

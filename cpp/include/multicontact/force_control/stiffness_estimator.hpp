@@ -7,10 +7,16 @@
 // linear under a zero-order-held acceleration command), b = -k x_0. theta = [k, b] by
 // recursive least squares with exponential forgetting, updated only while the contact
 // moves (|v| >= v_min: at rest a reading says nothing about k and forgetting would wind
-// the covariance up), from the readings the observer accepted only (its innovation gate
-// keeps outliers out), and k kept in [k_min, k_max]. The regressor s_k depends on the noise
-// of earlier readings only (through the command), so closed-loop data give no bias. P is the
-// covariance of theta (the readings weighted by the observer's R).
+// the covariance up) and is loaded (the observer's force >= f_min: the spring of eq. (14) is
+// unilateral; out of contact the tip moves at zero force and the regression would drive k to
+// k_min), from the readings the observer accepted only (its innovation gate keeps outliers
+// out), and the estimate k given within [k_min, k_max]. The regressor s_k depends on the noise of earlier
+// readings only (through the command), so closed-loop data give no bias. P is the covariance
+// of theta (the readings weighted by the observer's R). The data must keep fitting the spring:
+// the mean normalised residual e^2 / S (1 for a valid model) over the forgetting time is
+// watched; beyond `consistency` the estimate is not trusted (the AOB falls back to its
+// nominal model) until the residual is back under half of it (the regression runs on, with
+// its forgetting, so it re-converges once the data fit again).
 // Fixed-size state: update() allocates nothing and never throws.
 #pragma once
 
@@ -21,8 +27,9 @@ namespace multicontact {
 
 struct StiffnessEstimatorParams {
   bool enabled = false;  ///< the AOB estimates k_s and re-designs itself (Aob::update)
-  /// Bounds of the estimate [N/m], 0 < k_min < k_max; NaN: a tenth / ten times the
-  /// design's model stiffness.
+  /// Bounds of the estimate [N/m], 0 < k_min < k_max; NaN: a fifth / five times the
+  /// design's model stiffness (around the range 0.25x-4x the re-design is tested over: a
+  /// bound is a limit on how far a wrong estimate can move the gains).
   double k_min = std::numeric_limits<double>::quiet_NaN();
   double k_max = std::numeric_limits<double>::quiet_NaN();
   double time_constant = 0.2;  ///< forgetting time constant while moving [s], >= 10 h
@@ -32,6 +39,13 @@ struct StiffnessEstimatorParams {
   /// of the estimate; in (0, 1).
   double redesign_fraction = 0.1;
   double significance = 4.0;   ///< see redesign_fraction, > 0
+  /// Least force estimate of the observer for a reading to be used [N] (the contact is
+  /// loaded); NaN: 3 sqrt(R), three sigma of the reading's noise above zero; -inf: every
+  /// reading (a moment row).
+  double f_min = std::numeric_limits<double>::quiet_NaN();
+  /// Largest mean normalised residual e^2 / S (over time_constant of used readings) for which
+  /// the estimate is trusted, > 1 (inf: never distrusted).
+  double consistency = 4.0;
 };
 
 /// Prior standard deviation of the offset b [N] (re-learnt after a break of the displacement).
@@ -46,11 +60,17 @@ class StiffnessEstimator {
   /// (standard deviation kPriorOffsetSd).
   void reset(double f, double k0);
   /// One cycle: y the reading (used only when y_used: the observer accepted it), v the
-  /// normal velocity [m/s], R the noise variance in use [N^2]. Returns true when theta
-  /// was updated. A non-finite v breaks the displacement: b is re-learnt (its prior again).
-  bool update(double y, bool y_used, double v, double R);
+  /// normal velocity [m/s], R the noise variance in use [N^2], f_hat the observer's force
+  /// (loaded: f_hat >= f_min). Returns true when theta was updated. A non-finite v breaks the
+  /// displacement: b is re-learnt (its prior again).
+  bool update(double y, bool y_used, double v, double R, double f_hat);
+  /// The data fit the spring model: false from a mean normalised residual above consistency
+  /// until it is back below consistency / 2.
+  bool trusted() const { return trusted_; }
+  /// Mean normalised residual e^2 / S of the used readings (1 for a valid model).
+  double residual() const { return nis_; }
 
-  double estimate() const { return theta_(0); }  ///< k [N/m]
+  double estimate() const;  ///< k [N/m], within [k_min, k_max]
   /// Standard deviation of the estimate, sqrt(P_kk) [N/m].
   double stddev() const;
   double offset() const { return theta_(1); }    ///< b [N]
@@ -67,6 +87,8 @@ class StiffnessEstimator {
   double s_ = 0.0, v_prev_ = 0.0, h_ = 0.002;
   bool have_v_ = false;
   long updates_ = 0;
+  double nis_ = 1.0;      // mean normalised residual (forgetting lambda_)
+  bool trusted_ = true;
 };
 
 }  // namespace multicontact
