@@ -121,6 +121,7 @@ def test_estimation_off_by_default_and_bad_options(design):
     for opts, word in (({"k_min": -1.0}, "k_min"), ({"k_min": 5000.0, "k_max": 4000.0}, "k_max"),
                        ({"time_constant": 0.001}, "time_constant"), ({"v_min": 0.0}, "v_min"),
                        ({"redesign_fraction": 1.0}, "redesign_fraction"), ({"significance": math.nan}, "significance"),
+                       ({"f_min": math.inf}, "f_min"), ({"consistency": 1.0}, "consistency"),
                        ({"speed": 1.0}, "speed")):
         with pytest.raises(ValueError, match=word):
             make_aob(design, stiffness_estimation=opts)
@@ -140,3 +141,59 @@ def test_reset_keeps_the_model_and_restarts_the_estimate(design):
     assert c.model_stiffness == k and c.stiffness_estimate == k and c.stiffness_updates == 0
     assert c.L[0] == pytest.approx(design.L[0] * KS / k, rel=1e-12)  # poles kept: L1 ~ 1/ks
     assert c.Lc == pytest.approx(c.L[0], rel=1e-12)
+
+
+def test_no_update_out_of_contact(design):
+    """A tip approaching its surface (5 mm/s toward it, zero force: only the noise is read, the
+    command 5 N): the spring does not act yet, so no reading enters the regression and the model
+    stays (before the loaded gate the estimate fell to its lower bound within 15 cycles and the AOB
+    re-designed for it: the gains x10 at the impact)."""
+    c = make_aob(design, R_init=NOISE, stiffness_estimation=True)
+    c.reset(0.0)
+    noise = np.random.default_rng(3).normal(0.0, math.sqrt(NOISE), 500)
+    for y in noise:
+        c.update(float(y), 5.0, 5e-3)
+    assert c.stiffness_updates == 0 and c.model_stiffness == KS and c.counts["redesigned"] == 0
+
+
+def test_nominal_model_while_the_data_do_not_fit_the_spring(design):
+    """Readings that carry a force the spring does not make (8 N at 3 Hz for 1 s, e.g. another
+    contact's friction leaking into a shared sensor) while the contact is pushed in and out (1 cm/s
+    at 1 Hz, true stiffness 2x, open loop: the regression alone): the model, re-designed for 2x
+    before, falls back to the nominal within 0.05 s of the onset and stays there while the
+    disturbance lasts; once the data fit again it returns to within 10 % of 2x."""
+    c = make_aob(design, R_init=NOISE, stiffness_estimation=True)
+    c.reset(10.0)
+    rng = np.random.default_rng(0)
+    s, ks = 0.0, []
+    for k in range(2500):
+        t = k * H
+        v = 0.01 * math.cos(2 * math.pi * t)
+        s += v * H
+        extra = 8.0 * math.sin(2 * math.pi * 3 * t) if 1000 <= k < 1500 else 0.0
+        c.update(2 * KS * s + 10.0 + extra + rng.normal(0.0, math.sqrt(NOISE)), 10.0, v)
+        ks.append(c.model_stiffness)
+    ks = np.array(ks)
+    assert ks[999] == pytest.approx(2 * KS, rel=0.1)
+    assert np.all(ks[1025:1500] == KS)
+    assert c.counts["fallbacks"] == 1
+    assert ks[-1] == pytest.approx(2 * KS, rel=0.1) and c.stiffness_residual < 2.0
+
+
+@pytest.mark.parametrize("surface_speed", [2e-3, 5e-3, 1e-2])
+def test_surface_moving_along_the_normal(design, surface_speed):
+    """The surface under the tip moves along the normal (a slope slid over: the tip's normal
+    velocity is not the spring's compression rate), true stiffness = model: the held force reads
+    as a soft spring, the estimate falls, the residual rises and the AOB returns to its nominal
+    model. Peak force over 5 runs at most 30 N for steps to 15 N (measured 16-28 N; before the
+    consistency check 18-73 N at 2-5 mm/s and up to 1126 N at 10 mm/s)."""
+    fd = _fd()
+    peaks = []
+    for seed in range(5):
+        c = make_aob(design, R_init=NOISE, stiffness_estimation=True)
+        y_noise = np.random.default_rng(seed).normal(0.0, math.sqrt(NOISE), fd.size)
+        r = simulate_discrete_plant(c, KS, H, H, fd, noise=y_noise, v_noise=np.full(fd.size, surface_speed),
+                                    f0=LEVELS[0])
+        peaks.append(np.abs(r["f"]).max())
+        assert c.counts["fallbacks"] >= 1 and c.model_stiffness == KS
+    assert max(peaks) <= 30.0, peaks

@@ -1,7 +1,7 @@
 // Zero heap allocations and no exceptions in the force controllers' per-cycle paths (issue
 // 10): every fault path of the AOB and the PI (dropouts, out-of-range and huge readings, gate
 // rejections and re-acceptance, stuck readings, the bounded recovery, the velocity bound,
-// setAppliedCommand), and the on-line stiffness estimate with its re-design (issue 11). Built and run by tests/test_force_control_alloc.py against the sources of
+// setAppliedCommand), and the on-line stiffness estimate with its re-design and its fallback to the nominal model (issue 11). Built and run by tests/test_force_control_alloc.py against the sources of
 // cpp/src/force_control only; every malloc/new of the process is counted while it runs.
 #include <atomic>
 #include <cmath>
@@ -95,10 +95,11 @@ int main() {
     std::printf("a fault path was not exercised\n");
     ++failures;
   }
-  std::printf("AOB with stiffness estimation: re-designs %ld, model stiffness %.0f N/m, estimate %.0f N/m\n",
-              aob_k.counts().redesigned, aob_k.modelStiffness(), aob_k.stiffnessEstimate());
-  if (aob_k.modelStiffness() == 3000.0) {  // only a re-design changes it (counts restart at reset)
-    std::printf("the re-design path was not exercised\n");
+  std::printf("AOB with stiffness estimation: re-designs %ld, fallbacks %ld, model stiffness %.0f N/m, estimate %.0f N/m\n",
+              aob_k.counts().redesigned, aob_k.counts().fallbacks, aob_k.modelStiffness(), aob_k.stiffnessEstimate());
+  // counts restart at reset: both paths within the last 2500 cycles
+  if (aob_k.counts().redesigned == 0 || aob_k.counts().fallbacks == 0) {
+    std::printf("the re-design or the fallback path was not exercised\n");
     ++failures;
   }
   std::printf(failures ? "FAILED\n" : "OK: zero heap allocations per cycle\n");
