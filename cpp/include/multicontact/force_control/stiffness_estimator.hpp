@@ -10,9 +10,9 @@
 // the covariance up) and is loaded (the observer's force >= f_min: the spring of eq. (14) is
 // unilateral; out of contact the tip moves at zero force and the regression would drive k to
 // k_min), from the readings the observer accepted only (its innovation gate keeps outliers
-// out), and the estimate k given within [k_min, k_max]. The regressor s_k depends on the noise of earlier
-// readings only (through the command), so closed-loop data give no bias. P is the covariance
-// of theta (the readings weighted by the observer's R). The data must keep fitting the spring:
+// out); the estimate is given within [k_min, k_max]. The regressor s_k depends on the noise
+// of earlier readings only (through the command), so closed-loop data give no bias. P is the
+// covariance of theta (the readings weighted by the observer's R). The data must keep fitting the spring:
 // the mean normalised residual e^2 / S (1 for a valid model) over the forgetting time is
 // watched; beyond `consistency` the estimate is not trusted (the AOB falls back to its
 // nominal model) until the residual is back under half of it (the regression runs on, with
