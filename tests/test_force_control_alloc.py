@@ -2,7 +2,8 @@
 throw (issue 10): tests/cpp/force_control_no_alloc.cpp, compiled here against the sources of
 cpp/src/force_control (Eigen only), counts every heap allocation of the process while an AOB
 and a PI run 5000 cycles of dropouts, absurd readings, spikes, sustained jumps, frozen
-readings, recoveries, velocity-bounded and externally limited commands; a third controller, an
+readings, recoveries, velocity-bounded and externally limited commands, the first AOB with the
+command-aware q_p (raised at the command's edges); a third controller, an
 AOB with the on-line stiffness estimate, re-designs itself on the way and falls back to its nominal
 model when the faulty readings stop fitting the spring (issue 11)."""
 import shutil

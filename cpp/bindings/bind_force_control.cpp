@@ -129,7 +129,8 @@ void bind_force_control(nb::module_& m) {
              const Eigen::Vector4d& Q, int window, double R_floor, double R_init, bool fixed_R,
              bool variance_from_readings,
              double gate, double gate_floor, int gate_accept, int stuck_samples,
-             double max_abs_reading, double v_max, double v_time, const StiffnessEstimatorParams& stiffness) {
+             double max_abs_reading, double v_max, double v_time, const StiffnessEstimatorParams& stiffness,
+             double q_p_edge, double edge_time, double edge_min) {
             new (p) AobParams();
             p->h = h;
             p->ks = ks;
@@ -150,6 +151,9 @@ void bind_force_control(nb::module_& m) {
             p->v_max = v_max;
             p->v_time = v_time;
             p->stiffness = stiffness;
+            p->q_p_edge = q_p_edge;
+            p->edge_time = edge_time;
+            p->edge_min = edge_min;
           },
           "h"_a = 0.002, "ks"_a = 6000.0, "Td"_a = 0.002, "L"_a = Eigen::VectorXd(),
           "Lc"_a = std::numeric_limits<double>::quiet_NaN(),
@@ -158,7 +162,9 @@ void bind_force_control(nb::module_& m) {
           "gate_floor"_a = AobParams().gate_floor, "gate_accept"_a = AobParams().gate_accept,
           "stuck_samples"_a = AobParams().stuck_samples,
           "max_abs_reading"_a = AobParams().max_abs_reading, "v_max"_a = AobParams().v_max,
-          "v_time"_a = AobParams().v_time, "stiffness"_a = StiffnessEstimatorParams())
+          "v_time"_a = AobParams().v_time, "stiffness"_a = StiffnessEstimatorParams(),
+          "q_p_edge"_a = AobParams().q_p_edge, "edge_time"_a = AobParams().edge_time,
+          "edge_min"_a = AobParams().edge_min)
       .def_rw("h", &AobParams::h, "servo period [s]")
       .def_rw("ks", &AobParams::ks, "model stiffness [N/m]")
       .def_rw("Td", &AobParams::Td, "input delay [s], 0 <= Td <= h")
@@ -180,7 +186,10 @@ void bind_force_control(nb::module_& m) {
       .def_rw("max_abs_reading", &AobParams::max_abs_reading, "|y| beyond this is a dropout [N]")
       .def_rw("v_max", &AobParams::v_max, "normal-velocity bound [m/s] (inf: off)")
       .def_rw("v_time", &AobParams::v_time, "time constant of the velocity bound [s], >= h")
-      .def_rw("stiffness", &AobParams::stiffness, "on-line stiffness estimation (StiffnessEstimatorParams)");
+      .def_rw("stiffness", &AobParams::stiffness, "on-line stiffness estimation (StiffnessEstimatorParams)")
+      .def_rw("q_p_edge", &AobParams::q_p_edge, "active-state weight right after a command edge (NaN: off)")
+      .def_rw("edge_time", &AobParams::edge_time, "decay time constant of the raised q_p [s]")
+      .def_rw("edge_min", &AobParams::edge_min, "least command change in one cycle that is an edge [N] (NaN: 3 sqrt(R))");
 
   nb::class_<Aob, ForceController>(
       m, "Aob",
@@ -236,6 +245,7 @@ void bind_force_control(nb::module_& m) {
       .def_prop_ro("last_reference", &Aob::lastReference, "r_k = Lc f_desired")
       .def_prop_ro("status", &Aob::status)
       .def_prop_ro("Lc", &Aob::Lc)
+      .def_prop_ro("active_weight", &Aob::activeWeight, "the active-state weight q_p in use (raised after a command edge)")
       .def_prop_ro("window_count", &Aob::windowCount, "samples in the variance window")
       .def_prop_ro("xhat", &Aob::xhat)
       .def_prop_ro("K", &Aob::K, "Kalman gain of the last step")
@@ -310,7 +320,8 @@ void bind_force_control(nb::module_& m) {
          std::optional<Eigen::VectorXd> noise, std::optional<Eigen::VectorXd> hold,
          std::optional<Eigen::VectorXd> applied, std::optional<Eigen::VectorXd> u_limit,
          std::optional<Eigen::VectorXd> force_jump, std::optional<Eigen::VectorXd> stiffness,
-         std::optional<Eigen::VectorXd> v_noise, bool report_applied, double disturbance, double f0) {
+         std::optional<Eigen::VectorXd> v_noise, bool report_applied, double disturbance, double f0,
+         double coulomb, double coulomb_speed) {
         multicontact::DiscretePlantInput in;
         in.f_desired = f_desired;
         if (noise) in.noise = *noise;
@@ -323,6 +334,8 @@ void bind_force_control(nb::module_& m) {
         in.report_applied = report_applied;
         in.disturbance = disturbance;
         in.f0 = f0;
+        in.coulomb = coulomb;
+        in.coulomb_speed = coulomb_speed;
         multicontact::DiscretePlantRun r = multicontact::simulateDiscretePlant(c, ks_true, h, Td, in);
         nb::dict d;
         d["f"] = r.f;
@@ -338,8 +351,10 @@ void bind_force_control(nb::module_& m) {
       "controller"_a, "ks_true"_a, "h"_a, "Td"_a, "f_desired"_a, "noise"_a = nb::none(),
       "hold"_a = nb::none(), "applied"_a = nb::none(), "u_limit"_a = nb::none(), "force_jump"_a = nb::none(),
       "stiffness"_a = nb::none(), "v_noise"_a = nb::none(), "report_applied"_a = true, "disturbance"_a = 0.0, "f0"_a = 0.0,
+      "coulomb"_a = 0.0, "coulomb_speed"_a = 1e-4,
       "Closed loop of a force controller with the discrete plant f_ddot = ks_true u (input "
       "delay Td), per-sample reading noise (NaN: dropout), frozen readings (hold != 0), "
       "applied fraction of u or a limit on |u| (setAppliedCommand when < 1 and report_applied), true force "
-      "jumps, a true stiffness per sample (force and velocity continuous), noise on the normal velocity. Returns a dict of arrays: f, y, u, u_applied, f_hat, v, faults, limited.");
+      "jumps, a true stiffness per sample (force and velocity continuous), noise on the normal velocity, a Coulomb "
+      "friction on the normal motion (coulomb tanh(v / coulomb_speed), units of u). Returns a dict of arrays: f, y, u, u_applied, f_hat, v, faults, limited.");
 }

@@ -41,6 +41,8 @@ no extraction       ``sensors.*.contact_forces = "projection"`` where it is "ext
                      compensation, which needs the extraction, off with it; skipped when no sensor
                      extracts)
 no stiffness est.    ``contacts[*].stiffness_estimation = false`` (skipped when none estimates)
+no command-aware     ``contacts[*].observer_edge_q`` removed: q_p stays at Q's (the hold value) after a
+                     command edge (skipped when no contact raises it; aob.md section 11)
 default observer     ``contacts[*].observer_design = "default"`` (skipped when none is noise-aware)
 exact model          no joint friction (Coulomb, viscous), no surface friction, no noise:
                      the ``exact=True`` set-up of tests/test_experiments.py
@@ -152,6 +154,15 @@ def _no_stiffness_estimation(d):
         c.pop("stiffness_range", None)
 
 
+def _no_command_aware(d):
+    on = [c for c in d.get("contacts", []) if c.get("observer_edge_q") is not None]
+    if not on:
+        raise Skip("no contact raises q_p after a command edge (contacts[*].observer_edge_q)")
+    for c in on:
+        c.pop("observer_edge_q")
+        c.pop("observer_edge_time", None)
+
+
 def _default_observer(d):
     on = [c for c in d.get("contacts", []) if c.get("observer_design", "default") == "noise_aware"]
     if not on:
@@ -184,6 +195,7 @@ VARIANTS = [
     ("no friction extraction", _no_extraction),
     ("R = windowed variance of the readings", _paper_variance),
     ("no stiffness estimation", _no_stiffness_estimation),
+    ("no command-aware observer", _no_command_aware),
     ("default observer design", _default_observer),
     ("exact model", _exact),
 ]

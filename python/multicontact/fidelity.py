@@ -4,9 +4,9 @@ issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
 
-Variants (cumulative down to stiffness estimation; the last one adds the tangential compensation to
-friction extraction, not to stiffness estimation, so that each is measured on its own; each a change
-of the scenario's TOML dict, the plant and noise unchanged):
+Variants (cumulative down to stiffness estimation; the last two add the tangential compensation or the
+command-aware observer to friction extraction, not to stiffness estimation, so that each is measured on
+its own; each a change of the scenario's TOML dict, the plant and noise unchanged):
 
 ==============================================  ==============================================================
 paper law                                       the scenario as shipped
@@ -16,6 +16,10 @@ paper law                                       the scenario as shipped
 extraction + tangential friction compensation   ``[compensation] tangential_friction = "measured"`` on top of
                                                 friction extraction: J_p^T f_t of the extracted tangential
                                                 force in the law (tangential_friction.hpp)
+extraction + command-aware observer             on top of friction extraction, every contact's observer quiet
+                                                for the hold (``observer_q`` = COMMAND_AWARE_Q: q_f = 1e-4,
+                                                q_p = 0.1) and fast for the transient (``observer_edge_q`` = 3,
+                                                decaying with 0.2 s after each command edge; aob.md sec. 11)
 ==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
@@ -57,6 +61,18 @@ def _tangential(d):
     d.setdefault("compensation", {})["tangential_friction"] = "measured"
 
 
+#: the command-aware observer's hold Q and the q_p right after a command edge (aob.md section 11): chosen on
+#: 4.2 static / moving over seeds 1-6 (README "Fidelity"), checked on seeds 7-12
+COMMAND_AWARE_Q = [1e-4, 1e-12, 1e-12, 0.1]
+COMMAND_AWARE_EDGE_Q = 3.0
+
+
+def _command_aware(d):
+    for c in d.get("contacts", []):
+        c["observer_q"] = list(COMMAND_AWARE_Q)
+        c["observer_edge_q"] = COMMAND_AWARE_EDGE_Q
+
+
 def _stiffness(d):
     for c in d.get("contacts", []):
         c["stiffness_estimation"] = True
@@ -69,6 +85,7 @@ VARIANTS = [
     ("+ friction extraction", (_compensate, _extract)),
     ("+ stiffness estimation", (_compensate, _extract, _stiffness)),
     ("extraction + tangential friction compensation", (_compensate, _extract, _tangential)),
+    ("extraction + command-aware observer", (_compensate, _extract, _command_aware)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or

@@ -275,6 +275,10 @@ CONTACT = _keys(
         "for", positive=True),
     Key("rejection_time", "number", None, "s", "noise_aware: the rejection time of a step input disturbance to "
         "design for", positive=True),
+    Key("observer_edge_q", "number", None, "", "AOB: command-aware process noise, the active-state weight q_p "
+        "right after a command edge, decaying back to Q's with observer_edge_time (aob.md section 11)", nonneg=True),
+    Key("observer_edge_time", "number", 0.2, "s", "observer_edge_q: decay time constant of the raised q_p",
+        positive=True),
     Key("stiffness_estimation", "bool", False, doc="AOB: estimate the environment's stiffness on line and "
         "re-design the gains as it changes (aob.md section 10)"),
     Key("stiffness_range", "vector", None, "N/m", "stiffness_estimation: [k_min, k_max] (default: the "
@@ -776,6 +780,8 @@ def _check_cross(sc: Scenario) -> None:
             for k in ("ripple_per_sigma", "rejection_time"):
                 if getattr(c, k) is not None:
                     raise ScenarioError(f, f"{key}.{k}", "only with observer_design = \"noise_aware\"")
+        if c.observer_edge_q is not None and c.controller != "aob":
+            raise ScenarioError(f, f"{key}.observer_edge_q", f"only with controller = \"aob\" (got {c.controller!r})")
         if c.stiffness_range is not None:
             if not c.stiffness_estimation:
                 raise ScenarioError(f, f"{key}.stiffness_range", "only with stiffness_estimation = true")

@@ -44,6 +44,7 @@ int main() {
   int failures = 0;
   AobParams pa = aobDesign(0.23, 6000.0, 0.002);
   pa.v_max = 0.01;
+  pa.q_p_edge = 3.0;  // command-aware q_p: the command below steps every 700 cycles
   Aob aob(pa);
   PiForceController pi(PiForceParams{0.3, 2.7, 76.0, 0.002});
   // model stiffness half the crude plant's: the estimate moves and the AOB re-designs

@@ -158,6 +158,13 @@ void Aob::build() {
   if (std::isnan(p_.v_max) || p_.v_max <= 0.0) bad("v_max must be > 0 (inf: off; got " + num(p_.v_max) + ")");
   if (!std::isfinite(p_.v_time) || p_.v_time < p_.h)
     bad("v_time must be finite and >= h (got " + num(p_.v_time) + ", h = " + num(p_.h) + ")");
+  if (!std::isnan(p_.q_p_edge) && !(std::isfinite(p_.q_p_edge) && p_.q_p_edge >= 0.0))
+    bad("q_p_edge must be finite and >= 0 (NaN: off; got " + num(p_.q_p_edge) + ")");
+  if (!std::isfinite(p_.edge_time) || p_.edge_time < p_.h)
+    bad("edge_time must be finite and >= h (got " + num(p_.edge_time) + ", h = " + num(p_.h) + ")");
+  if (!std::isnan(p_.edge_min) && !(std::isfinite(p_.edge_min) && p_.edge_min >= 0.0))
+    bad("edge_min must be finite and >= 0 (NaN: 3 sqrt(R); got " + num(p_.edge_min) + ")");
+  edge_decay_ = std::exp(-p_.h / p_.edge_time);
 
   // Nominal closed loop must be stable.
   const Eigen::MatrixXd Acl = Phi_d - Gam_d * p_.L.transpose();
@@ -238,6 +245,9 @@ double Aob::stiffnessStddev() const {
 }
 
 void Aob::reset(double f_measured) {
+  edge_w_ = 0.0;
+  have_fd_ = false;
+  Qm_(3, 3) = p_.Q(3);
   x_.setZero();
   if (std::isfinite(f_measured)) x_(0) = f_measured;
   P_ = Qm_;
@@ -385,6 +395,17 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
       y_ok = false;
       ++counts_.stuck;
     }
+  }
+
+  // command-aware process noise (aob.md sec. 11): q_p raised at a command edge, decaying
+  // back to Q[3]; it enters through the Riccati step below, so the gain changes smoothly
+  if (!std::isnan(p_.q_p_edge)) {
+    const double fd = std::isfinite(f_desired) ? f_desired : fd_prev_;
+    const double emin = std::isnan(p_.edge_min) ? 3.0 * std::sqrt(R_) : p_.edge_min;
+    edge_w_ = (have_fd_ && std::abs(fd - fd_prev_) > emin) ? 1.0 : edge_w_ * edge_decay_;
+    fd_prev_ = fd;
+    have_fd_ = true;
+    Qm_(3, 3) = p_.Q(3) + (p_.q_p_edge - p_.Q(3)) * edge_w_;
   }
 
   // 2. Riccati step on the open-loop Phi_r; the covariance stops growing in a long outage

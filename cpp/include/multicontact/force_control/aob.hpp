@@ -94,6 +94,16 @@ struct AobParams {
 
   /// On-line stiffness estimation and re-design (aob.md section 10); off by default.
   StiffnessEstimatorParams stiffness;
+
+  // --- command-aware process noise (aob.md section 11); off by default ---
+  /// The active-state weight right after a command edge (NaN: off), >= 0: the controller
+  /// knows when its command changes, so the observer can be fast for the transient (a large
+  /// q_p rejects the friction that the step meets) and quiet for the hold (Q[3], the ripple).
+  /// q_p = Q[3] + (q_p_edge - Q[3]) w, w = 1 at an edge, decaying as exp(-t / edge_time).
+  double q_p_edge = std::numeric_limits<double>::quiet_NaN();
+  double edge_time = 0.2;  ///< decay time constant of the raised q_p [s], >= h
+  /// The least change of f_desired in one cycle that is an edge [N] (NaN: 3 sqrt(R)), >= 0.
+  double edge_min = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Longest run of gate rejections before a re-initialisation (fixed storage).
@@ -194,6 +204,8 @@ class Aob : public ForceController {
   double lastReference() const { return r_prev_; }
   ForceStatus status() const { return status_; }
   double Lc() const { return Lc_; }
+  /// The active-state weight in use (Q[3], raised after a command edge with q_p_edge).
+  double activeWeight() const { return Qm_(3, 3); }
   int windowCount() const { return static_cast<int>(count_); }
 
   Eigen::VectorXd xhat() const;  ///< observer state, size dim()
@@ -223,6 +235,8 @@ class Aob : public ForceController {
   Eigen::Matrix4d Qm_ = Eigen::Matrix4d::Zero();
   double Lc_ = 0.0;
   double ks_nominal_ = 0.0;
+  double edge_w_ = 0.0, edge_decay_ = 1.0, fd_prev_ = 0.0;  // command-aware q_p (q_p_edge)
+  bool have_fd_ = false;
 
   Eigen::Vector4d x_ = Eigen::Vector4d::Zero();
   Eigen::Matrix4d P_ = Eigen::Matrix4d::Zero();
