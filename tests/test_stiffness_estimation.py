@@ -146,7 +146,7 @@ def test_reset_keeps_the_model_and_restarts_the_estimate(design):
 def test_no_update_out_of_contact(design):
     """A tip approaching its surface (5 mm/s toward it, zero force: only the noise is read, the
     command 5 N): the spring does not act yet, so no reading enters the regression and the model
-    stays (before the loaded gate the estimate fell to its lower bound within 15 cycles and the AOB
+    stays (before the loaded gate the estimate fell to its lower bound within 16 cycles in the scene and the AOB
     re-designed for it: the gains x10 at the impact)."""
     c = make_aob(design, R_init=NOISE, stiffness_estimation=True)
     c.reset(0.0)
