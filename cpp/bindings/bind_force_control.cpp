@@ -320,8 +320,7 @@ void bind_force_control(nb::module_& m) {
          std::optional<Eigen::VectorXd> noise, std::optional<Eigen::VectorXd> hold,
          std::optional<Eigen::VectorXd> applied, std::optional<Eigen::VectorXd> u_limit,
          std::optional<Eigen::VectorXd> force_jump, std::optional<Eigen::VectorXd> stiffness,
-         std::optional<Eigen::VectorXd> v_noise, bool report_applied, double disturbance, double f0,
-         double coulomb, double coulomb_speed) {
+         std::optional<Eigen::VectorXd> v_noise, bool report_applied, double disturbance, double f0) {
         multicontact::DiscretePlantInput in;
         in.f_desired = f_desired;
         if (noise) in.noise = *noise;
@@ -334,8 +333,6 @@ void bind_force_control(nb::module_& m) {
         in.report_applied = report_applied;
         in.disturbance = disturbance;
         in.f0 = f0;
-        in.coulomb = coulomb;
-        in.coulomb_speed = coulomb_speed;
         multicontact::DiscretePlantRun r = multicontact::simulateDiscretePlant(c, ks_true, h, Td, in);
         nb::dict d;
         d["f"] = r.f;
@@ -351,10 +348,8 @@ void bind_force_control(nb::module_& m) {
       "controller"_a, "ks_true"_a, "h"_a, "Td"_a, "f_desired"_a, "noise"_a = nb::none(),
       "hold"_a = nb::none(), "applied"_a = nb::none(), "u_limit"_a = nb::none(), "force_jump"_a = nb::none(),
       "stiffness"_a = nb::none(), "v_noise"_a = nb::none(), "report_applied"_a = true, "disturbance"_a = 0.0, "f0"_a = 0.0,
-      "coulomb"_a = 0.0, "coulomb_speed"_a = 1e-4,
       "Closed loop of a force controller with the discrete plant f_ddot = ks_true u (input "
       "delay Td), per-sample reading noise (NaN: dropout), frozen readings (hold != 0), "
       "applied fraction of u or a limit on |u| (setAppliedCommand when < 1 and report_applied), true force "
-      "jumps, a true stiffness per sample (force and velocity continuous), noise on the normal velocity, a Coulomb "
-      "friction on the normal motion (coulomb tanh(v / coulomb_speed), units of u). Returns a dict of arrays: f, y, u, u_applied, f_hat, v, faults, limited.");
+      "jumps, a true stiffness per sample (force and velocity continuous), noise on the normal velocity. Returns a dict of arrays: f, y, u, u_applied, f_hat, v, faults, limited.");
 }

@@ -30,10 +30,6 @@ struct DiscretePlantInput {
   Eigen::VectorXd v_noise;     ///< added to the normal velocity passed to the controller [m/s]
   bool report_applied = true;  ///< call setAppliedCommand(s u) when s < 1
   double disturbance = 0.0;    ///< constant input disturbance (units of u)
-  /// Coulomb friction on the normal motion (units of u, >= 0): -coulomb tanh(v / coulomb_speed)
-  /// is added to the input, a stand-in for the joints' friction seen along the normal.
-  double coulomb = 0.0;
-  double coulomb_speed = 1e-4;  ///< [m/s], > 0
   double f0 = 0.0;             ///< initial force, plant at rest
 };
 
@@ -58,8 +54,6 @@ inline DiscretePlantRun simulateDiscretePlant(ForceController& c, double ks_true
   const bool has_noise = sized(in.noise, "noise"), has_hold = sized(in.hold, "hold"),
              has_applied = sized(in.applied, "applied"), has_jump = sized(in.force_jump, "force_jump"), has_limit = sized(in.u_limit, "u_limit"),
              has_k = sized(in.stiffness, "stiffness"), has_vn = sized(in.v_noise, "v_noise");
-  if (!(in.coulomb >= 0.0) || !std::isfinite(in.coulomb) || !(in.coulomb_speed > 0.0) || !std::isfinite(in.coulomb_speed))
-    throw std::invalid_argument("simulateDiscretePlant: coulomb must be finite and >= 0, coulomb_speed finite and > 0");
   if (has_k)
     for (Eigen::Index k = 0; k < n; ++k)
       if (!(in.stiffness(k) > 0.0) || !std::isfinite(in.stiffness(k)))
@@ -100,7 +94,7 @@ inline DiscretePlantRun simulateDiscretePlant(ForceController& c, double ks_true
     out.faults(k) = c.sensorFaults();
     out.limited(k) = c.commandLimited() ? 1 : 0;
     y_prev = y;
-    x = Phi * x + Gam * (ua + in.disturbance - in.coulomb * std::tanh(v / in.coulomb_speed));
+    x = Phi * x + Gam * (ua + in.disturbance);
   }
   return out;
 }
