@@ -95,19 +95,24 @@ void bind_force_control(nb::module_& m) {
       .def(
           "__init__",
           [](StiffnessEstimatorParams* p, bool enabled, double k_min, double k_max, double time_constant,
-             double v_min, double redesign_fraction, double significance) {
+             double v_min, double redesign_fraction, double significance, double f_min, double consistency) {
             new (p) StiffnessEstimatorParams{enabled, k_min, k_max, time_constant, v_min, redesign_fraction,
-                                             significance};
+                                             significance, f_min, consistency};
           },
           "enabled"_a = false, "k_min"_a = StiffnessEstimatorParams().k_min,
           "k_max"_a = StiffnessEstimatorParams().k_max,
           "time_constant"_a = StiffnessEstimatorParams().time_constant,
           "v_min"_a = StiffnessEstimatorParams().v_min,
           "redesign_fraction"_a = StiffnessEstimatorParams().redesign_fraction,
-          "significance"_a = StiffnessEstimatorParams().significance)
+          "significance"_a = StiffnessEstimatorParams().significance,
+          "f_min"_a = StiffnessEstimatorParams().f_min, "consistency"_a = StiffnessEstimatorParams().consistency)
       .def_rw("enabled", &StiffnessEstimatorParams::enabled, "estimate k_s and re-design on line")
-      .def_rw("k_min", &StiffnessEstimatorParams::k_min, "lower bound [N/m] (NaN: ks / 10)")
-      .def_rw("k_max", &StiffnessEstimatorParams::k_max, "upper bound [N/m] (NaN: 10 ks)")
+      .def_rw("k_min", &StiffnessEstimatorParams::k_min, "lower bound [N/m] (NaN: ks / 5)")
+      .def_rw("k_max", &StiffnessEstimatorParams::k_max, "upper bound [N/m] (NaN: 5 ks)")
+      .def_rw("f_min", &StiffnessEstimatorParams::f_min,
+              "least force estimate for a reading to be used [N] (NaN: 3 sqrt(R); -inf: all)")
+      .def_rw("consistency", &StiffnessEstimatorParams::consistency,
+              "largest mean normalised residual before the AOB falls back to its nominal model (inf: off)")
       .def_rw("time_constant", &StiffnessEstimatorParams::time_constant, "forgetting while moving [s]")
       .def_rw("v_min", &StiffnessEstimatorParams::v_min, "excitation gate on |v_normal| [m/s]")
       .def_rw("redesign_fraction", &StiffnessEstimatorParams::redesign_fraction,
@@ -124,7 +129,8 @@ void bind_force_control(nb::module_& m) {
              const Eigen::Vector4d& Q, int window, double R_floor, double R_init, bool fixed_R,
              bool variance_from_readings,
              double gate, double gate_floor, int gate_accept, int stuck_samples,
-             double max_abs_reading, double v_max, double v_time, const StiffnessEstimatorParams& stiffness) {
+             double max_abs_reading, double v_max, double v_time, const StiffnessEstimatorParams& stiffness,
+             double q_p_edge, double edge_time, double edge_min) {
             new (p) AobParams();
             p->h = h;
             p->ks = ks;
@@ -145,6 +151,9 @@ void bind_force_control(nb::module_& m) {
             p->v_max = v_max;
             p->v_time = v_time;
             p->stiffness = stiffness;
+            p->q_p_edge = q_p_edge;
+            p->edge_time = edge_time;
+            p->edge_min = edge_min;
           },
           "h"_a = 0.002, "ks"_a = 6000.0, "Td"_a = 0.002, "L"_a = Eigen::VectorXd(),
           "Lc"_a = std::numeric_limits<double>::quiet_NaN(),
@@ -153,7 +162,9 @@ void bind_force_control(nb::module_& m) {
           "gate_floor"_a = AobParams().gate_floor, "gate_accept"_a = AobParams().gate_accept,
           "stuck_samples"_a = AobParams().stuck_samples,
           "max_abs_reading"_a = AobParams().max_abs_reading, "v_max"_a = AobParams().v_max,
-          "v_time"_a = AobParams().v_time, "stiffness"_a = StiffnessEstimatorParams())
+          "v_time"_a = AobParams().v_time, "stiffness"_a = StiffnessEstimatorParams(),
+          "q_p_edge"_a = AobParams().q_p_edge, "edge_time"_a = AobParams().edge_time,
+          "edge_min"_a = AobParams().edge_min)
       .def_rw("h", &AobParams::h, "servo period [s]")
       .def_rw("ks", &AobParams::ks, "model stiffness [N/m]")
       .def_rw("Td", &AobParams::Td, "input delay [s], 0 <= Td <= h")
@@ -175,7 +186,10 @@ void bind_force_control(nb::module_& m) {
       .def_rw("max_abs_reading", &AobParams::max_abs_reading, "|y| beyond this is a dropout [N]")
       .def_rw("v_max", &AobParams::v_max, "normal-velocity bound [m/s] (inf: off)")
       .def_rw("v_time", &AobParams::v_time, "time constant of the velocity bound [s], >= h")
-      .def_rw("stiffness", &AobParams::stiffness, "on-line stiffness estimation (StiffnessEstimatorParams)");
+      .def_rw("stiffness", &AobParams::stiffness, "on-line stiffness estimation (StiffnessEstimatorParams)")
+      .def_rw("q_p_edge", &AobParams::q_p_edge, "active-state weight right after a command edge (NaN: off)")
+      .def_rw("edge_time", &AobParams::edge_time, "decay time constant of the raised q_p [s]")
+      .def_rw("edge_min", &AobParams::edge_min, "least command change in one cycle that is an edge [N] (NaN: 3 sqrt(R))");
 
   nb::class_<Aob, ForceController>(
       m, "Aob",
@@ -197,6 +211,10 @@ void bind_force_control(nb::module_& m) {
                    "on-line stiffness estimate [N/m] (NaN when estimation is off)")
       .def_prop_ro("stiffness_stddev", &Aob::stiffnessStddev,
                    "standard deviation of the stiffness estimate [N/m] (NaN when off)")
+      .def_prop_ro("nominal_stiffness", &Aob::nominalStiffness,
+                   "the nominal k_s (constructor / set_model_stiffness): the stiffness estimate's fallback")
+      .def_prop_ro("stiffness_residual", [](const Aob& a) { return a.stiffnessEstimator().residual(); },
+                   "mean normalised residual of the stiffness regression (1: the data fit the spring)")
       .def_prop_ro("stiffness_updates", [](const Aob& a) { return a.stiffnessEstimator().updates(); },
                    "regression updates of the stiffness estimate since the last reset (moving contact)")
       .def_prop_ro(
@@ -211,6 +229,7 @@ void bind_force_control(nb::module_& m) {
             d["recovering"] = c.recovering;
             d["velocity_limited"] = c.velocity_limited;
             d["redesigned"] = c.redesigned;
+            d["fallbacks"] = c.fallbacks;
             return d;
           },
           "plausibility findings since the last reset (dict of counts)")
@@ -226,6 +245,7 @@ void bind_force_control(nb::module_& m) {
       .def_prop_ro("last_reference", &Aob::lastReference, "r_k = Lc f_desired")
       .def_prop_ro("status", &Aob::status)
       .def_prop_ro("Lc", &Aob::Lc)
+      .def_prop_ro("active_weight", &Aob::activeWeight, "the active-state weight q_p in use (raised after a command edge)")
       .def_prop_ro("window_count", &Aob::windowCount, "samples in the variance window")
       .def_prop_ro("xhat", &Aob::xhat)
       .def_prop_ro("K", &Aob::K, "Kalman gain of the last step")

@@ -119,6 +119,7 @@ AobParams aobDesign(double settling_time, double ks, double h) {
 
 Aob::Aob(const AobParams& params) : p_(params) {
   build();
+  ks_nominal_ = p_.ks;
   est_.configure(p_.stiffness, p_.h, p_.ks);
   p_.stiffness = est_.params();  // the resolved bounds
   buf_.assign(static_cast<std::size_t>(p_.window), 0.0);
@@ -157,6 +158,13 @@ void Aob::build() {
   if (std::isnan(p_.v_max) || p_.v_max <= 0.0) bad("v_max must be > 0 (inf: off; got " + num(p_.v_max) + ")");
   if (!std::isfinite(p_.v_time) || p_.v_time < p_.h)
     bad("v_time must be finite and >= h (got " + num(p_.v_time) + ", h = " + num(p_.h) + ")");
+  if (!std::isnan(p_.q_p_edge) && !(std::isfinite(p_.q_p_edge) && p_.q_p_edge >= 0.0))
+    bad("q_p_edge must be finite and >= 0 (NaN: off; got " + num(p_.q_p_edge) + ")");
+  if (!std::isfinite(p_.edge_time) || p_.edge_time < p_.h)
+    bad("edge_time must be finite and >= h (got " + num(p_.edge_time) + ", h = " + num(p_.h) + ")");
+  if (!std::isnan(p_.edge_min) && !(std::isfinite(p_.edge_min) && p_.edge_min >= 0.0))
+    bad("edge_min must be finite and >= 0 (NaN: 3 sqrt(R); got " + num(p_.edge_min) + ")");
+  edge_decay_ = std::exp(-p_.h / p_.edge_time);
 
   // Nominal closed loop must be stable.
   const Eigen::MatrixXd Acl = Phi_d - Gam_d * p_.L.transpose();
@@ -202,6 +210,7 @@ void Aob::setNoise(double R_init, bool fixed_R) {
 void Aob::setModelStiffness(double ks) {
   if (!std::isfinite(ks) || ks <= 0.0) bad("stiffness ks must be finite and > 0 (got " + num(ks) + ")");
   applyStiffness(ks);
+  ks_nominal_ = ks;
 }
 
 void Aob::applyStiffness(double ks) {
@@ -236,6 +245,9 @@ double Aob::stiffnessStddev() const {
 }
 
 void Aob::reset(double f_measured) {
+  edge_w_ = 0.0;
+  have_fd_ = false;
+  Qm_(3, 3) = p_.Q(3);
   x_.setZero();
   if (std::isfinite(f_measured)) x_(0) = f_measured;
   P_ = Qm_;
@@ -385,6 +397,17 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
     }
   }
 
+  // command-aware process noise (aob.md sec. 11): q_p raised at a command edge, decaying
+  // back to Q[3]; it enters through the Riccati step below, so the gain changes smoothly
+  if (!std::isnan(p_.q_p_edge)) {
+    const double fd = std::isfinite(f_desired) ? f_desired : fd_prev_;
+    const double emin = std::isnan(p_.edge_min) ? 3.0 * std::sqrt(R_) : p_.edge_min;
+    edge_w_ = (have_fd_ && std::abs(fd - fd_prev_) > emin) ? 1.0 : edge_w_ * edge_decay_;
+    fd_prev_ = fd;
+    have_fd_ = true;
+    Qm_(3, 3) = p_.Q(3) + (p_.q_p_edge - p_.Q(3)) * edge_w_;
+  }
+
   // 2. Riccati step on the open-loop Phi_r; the covariance stops growing in a long outage
   // (bounded gains when readings return, no overflow)
   Eigen::Matrix4d P1 = Phi_r_ * P_ * Phi_r_.transpose() + Qm_;
@@ -446,13 +469,30 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
     P_ = P1;
   }
 
-  // on-line stiffness (aob.md sec. 10): readings the observer used, the normal velocity;
-  // re-design once the estimate is off the model by more than redesign_fraction and by
-  // more than `significance` standard deviations
+  // on-line stiffness (aob.md sec. 10): readings the observer used, the normal velocity,
+  // this cycle's force estimate (loaded contact); re-design once the estimate is off the
+  // model by more than redesign_fraction and by more than `significance` standard
+  // deviations; while the data do not fit the spring: the nominal model
   if (p_.stiffness.enabled) {
-    est_.update(y, correct && faults_ == kSensorPlausible, v_normal, R_);
+    // while the variance window fills, R_init is a guess: the regression weighs the readings
+    // by at least the variance of the samples the window has (a too small R makes it
+    // over-confident: 4.1's sliding noise is 100 N^2, R_init 1 N^2), from the gate's warm-up on
+    double R_est = R_;
+    bool r_known = true;
+    if (!p_.fixed_R && count_ < buf_.size()) {
+      r_known = count_ >= static_cast<std::size_t>(kAobGateWarmup);
+      if (r_known) R_est = std::max(R_, windowVariance());
+    }
+    est_.update(y, correct && faults_ == kSensorPlausible && r_known, v_normal, R_est, x_(0));
     const double k = est_.estimate(), dk = std::abs(k - p_.ks);
-    if (dk > p_.stiffness.redesign_fraction * p_.ks && dk > p_.stiffness.significance * est_.stddev()) {
+    if (!est_.trusted()) {
+      if (p_.ks != ks_nominal_) {
+        const double s = p_.ks / ks_nominal_;
+        applyStiffness(ks_nominal_);
+        r *= s;
+        ++counts_.fallbacks;
+      }
+    } else if (dk > p_.stiffness.redesign_fraction * p_.ks && dk > p_.stiffness.significance * est_.stddev()) {
       const double s = p_.ks / k;
       applyStiffness(k);
       r *= s;  // r = Lc f_desired with the new Lc

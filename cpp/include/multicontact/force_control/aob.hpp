@@ -29,7 +29,8 @@
 //
 // Optional (params.stiffness.enabled): the contact stiffness is estimated on line from the
 // readings and v_normal (StiffnessEstimator) and the AOB re-designs itself for it, keeping
-// its closed-loop poles (aob.md section 10).
+// its closed-loop poles (aob.md section 10); while the data do not fit the spring it falls
+// back to its nominal model (the constructor's or setModelStiffness's k_s).
 #pragma once
 
 #include <Eigen/Core>
@@ -93,6 +94,16 @@ struct AobParams {
 
   /// On-line stiffness estimation and re-design (aob.md section 10); off by default.
   StiffnessEstimatorParams stiffness;
+
+  // --- command-aware process noise (aob.md section 11); off by default ---
+  /// The active-state weight right after a command edge (NaN: off), >= 0: the controller
+  /// knows when its command changes, so the observer can be fast for the transient (a large
+  /// q_p rejects the friction that the step meets) and quiet for the hold (Q[3], the ripple).
+  /// q_p = Q[3] + (q_p_edge - Q[3]) w, w = 1 at an edge, decaying as exp(-t / edge_time).
+  double q_p_edge = std::numeric_limits<double>::quiet_NaN();
+  double edge_time = 0.2;  ///< decay time constant of the raised q_p [s], >= h
+  /// The least change of f_desired in one cycle that is an edge [N] (NaN: 3 sqrt(R)), >= 0.
+  double edge_min = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Longest run of gate rejections before a re-initialisation (fixed storage).
@@ -113,6 +124,7 @@ struct AobCounts {
   long recovering = 0;        ///< cycles with a clipped (bounded) correction
   long velocity_limited = 0;  ///< cycles in which v_max limited u
   long redesigned = 0;        ///< re-designs for an estimated stiffness
+  long fallbacks = 0;         ///< returns to the nominal model (inconsistent stiffness data)
 };
 
 /// 2 % settling time of a critically damped continuous pair: t_s = kAobSettling2Pct / wn
@@ -173,6 +185,8 @@ class Aob : public ForceController {
   /// stiffness estimator (if enabled) re-designs through the same, allocation-free step.
   void setModelStiffness(double ks);
   double modelStiffness() const { return p_.ks; }  ///< k_s of the design in use [N/m]
+  /// The nominal k_s (constructor / setModelStiffness), the stiffness estimate's fallback.
+  double nominalStiffness() const { return ks_nominal_; }
   /// The on-line estimate [N/m] and its standard deviation (NaN when estimation is off).
   double stiffnessEstimate() const;
   double stiffnessStddev() const;
@@ -190,6 +204,8 @@ class Aob : public ForceController {
   double lastReference() const { return r_prev_; }
   ForceStatus status() const { return status_; }
   double Lc() const { return Lc_; }
+  /// The active-state weight in use (Q[3], raised after a command edge with q_p_edge).
+  double activeWeight() const { return Qm_(3, 3); }
   int windowCount() const { return static_cast<int>(count_); }
 
   Eigen::VectorXd xhat() const;  ///< observer state, size dim()
@@ -218,6 +234,9 @@ class Aob : public ForceController {
   Eigen::Vector4d Lr_ = Eigen::Vector4d::Zero();
   Eigen::Matrix4d Qm_ = Eigen::Matrix4d::Zero();
   double Lc_ = 0.0;
+  double ks_nominal_ = 0.0;
+  double edge_w_ = 0.0, edge_decay_ = 1.0, fd_prev_ = 0.0;  // command-aware q_p (q_p_edge)
+  bool have_fd_ = false;
 
   Eigen::Vector4d x_ = Eigen::Vector4d::Zero();
   Eigen::Matrix4d P_ = Eigen::Matrix4d::Zero();
