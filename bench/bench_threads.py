@@ -6,6 +6,8 @@ after the other, and by two threads at once; prints throughput(two threads) / th
 The same comparison, in the same rounds, for a job that is known to scale (SHA-256 over a 1 MiB
 buffer: hashlib releases the GIL and the job touches no shared state) says what the machine itself
 gives two threads; a VM whose two vCPUs share a physical core shows it there, not only here.
+build/bench/bench_threads (bench_threads.cpp) runs the same cycles in two std::threads, so the
+Python loop's own serial part (argument conversion under the GIL) shows as the difference.
 
     python bench/bench_threads.py [cycles]
 """
