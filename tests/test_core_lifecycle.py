@@ -468,3 +468,57 @@ def test_an_approach_that_finds_no_surface_times_out_into_the_safe_stop():
     c.approach("tip", 0.02)
     loop.run(0.5)
     assert not c.safe_stop and c.contact_phase("tip") == Ph.APPROACHING
+
+
+def test_a_recontact_after_a_loss_ramps_its_command_in():
+    """recontact_ramp_time (contact_lifecycle.hpp, the re-contact note): after a loss, the re-made row
+    applies f^* x min(t / recontact_ramp_time, 1) from the touch, 0 in the touching cycle; the first touch
+    and a touch after a release keep f^* in full. The same readings drive a controller with it off."""
+    on, off = controller(recontact_ramp_time=0.2), controller()
+    assert off.contact_lifecycle("tip").recontact_ramp_time == 0.0
+    q, v = Q0.copy(), np.zeros(6)
+    fd = np.array([10.0])
+    rng = np.random.default_rng(3)
+
+    def cycle(level):  # a little noise: a constant reading is flagged stuck (and ends in the safe stop)
+        y = np.array([level + 0.05 * rng.standard_normal()])
+        on.update(q, v, y, fd), off.update(q, v, y, fd)
+        assert on.contact_phase("tip") == off.contact_phase("tip")
+        return on.contact_phase("tip"), on.f_star.copy(), off.f_star.copy()
+
+    def touch():
+        for c in (on, off):
+            c.approach("tip", 0.02)
+        ph, a, b = cycle(8.0)
+        assert ph == Ph.TOUCHING
+        return a, b
+
+    a, b = touch()  # the first touch: the same command
+    np.testing.assert_array_equal(a, b)
+    assert abs(b[0]) > 0
+    for _ in range(200):
+        ph, a, b = cycle(8.0)
+        np.testing.assert_array_equal(a, b)
+    ph, a, b = cycle(0.0)  # the force vanished
+    assert ph == Ph.LOST
+    for _ in range(10):
+        cycle(0.0)
+    a, b = touch()  # the re-contact: nothing applied in the touching cycle
+    assert a[0] == 0.0 and abs(b[0]) > 0
+    ph, a, b = cycle(8.0)
+    assert ph == Ph.LOADED and 0 < abs(a[0]) < abs(b[0])
+    for _ in range(100):
+        cycle(8.0)
+    on.release("tip"), off.release("tip")
+    for _ in range(200):
+        ph, _a, _b = cycle(0.0)
+        if ph == Ph.FREE:
+            break
+    assert ph == Ph.FREE
+    # a touch after a release is a first touch again, whatever the loss before it: f^* is applied in full
+    on2 = controller(recontact_ramp_time=0.2)
+    on.approach("tip", 0.02), on2.approach("tip", 0.02)
+    on.update(q, v, np.array([8.0]), fd), on2.update(q, v, np.array([8.0]), fd)
+    assert on.contact_phase("tip") == Ph.TOUCHING and abs(on.f_star[0]) > 0
+    with pytest.raises(ValueError, match="contact 'tip': life cycle recontact_ramp_time must be finite and >= 0"):
+        on.set_contact_lifecycle("tip", recontact_ramp_time=-0.1)

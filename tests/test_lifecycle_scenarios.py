@@ -186,22 +186,69 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     (loss,), (first, re) = life["losses"], life["detections"]
     assert "others_paired" not in first  # the approach at t = 0 has no run without it to compare
     assert loss["others_paired_before"]["table"] < 0.02  # the runs part when the board steps away
-    # the loss, read up to the re-approach (the next event): 0.30 N, within the goal; the goal is missed at
-    # the re-contact, paired with the run whose board never returns (both lost, held and re-approached
-    # alike: 0.04 N apart before it): 0.87 N, the table's force dipping while the board reloads
-    assert loss["others_paired"]["table"] <= 0.5 and re["others_paired"]["table"] <= 1.0
+    # the loss, read up to the re-approach (the next event): 0.30 N, within the goal; the re-contact, paired
+    # with the run whose board never returns (both lost, held and re-approached alike: 0.03 N apart before
+    # it), with the re-made row's command ramped in (recontact_ramp_time): 0.33 N (0.87 N without the ramp)
+    assert loss["others_paired"]["table"] <= 0.5 and re["others_paired"]["table"] <= 0.5
     assert re["others_paired_before"]["table"] < 0.1
     assert counterfactual_scenario(sc, "loss", "board", loss["t"]).faults == []
     (away,) = counterfactual_scenario(sc, "join", "board", re["t"]).faults
     assert away.t_start == sc.faults[0].t_start and away.t_end == np.inf
-    # the re-contact is a step input disturbance on the table's row (its cause is not established: README),
-    # its AOB's active state falls by 0.7 m/s^2 within 0.2 s (in the run whose board never returns it rises 0.3)
+    # without the ramp the re-contact was a step input disturbance on the table's row: its AOB's active state
+    # fell by 0.7 m/s^2 within 0.2 s (0.52 -> -0.20); with it, it moves as in the run whose board never returns
     from multicontact.metrics import smooth
     L1 = Experiment(counterfactual_scenario(sc, "join", "board", re["t"])).run().log
     t = L["t"]
     k0, k1 = np.searchsorted(t, re["t"]), np.searchsorted(t, re["t"] + 0.2)
     p, p1 = smooth(L["active_state"][:, 0]), smooth(L1["active_state"][:, 0])
-    assert p[k0] - p[k1] > 0.5 and abs(p1[k0] - p1[k1]) < 0.4  # 0.52 -> -0.20; 0.59 -> 0.86
+    assert abs(p[k0] - p[k1]) < 0.3 and abs(p1[k0] - p1[k1]) < 0.4  # 0.56 -> 0.48; 0.59 -> 0.86
+
+
+def _recontact(seed=None, ramp=None, noise=None):
+    """lose_contact's re-contact: (its paired event, the log, the touch's cycle); ramp: the board's
+    recontact_ramp_time (None: the scene's), noise: every sensor's variance (None: the scene's)."""
+    from multicontact.counterfactual import paired_lifecycle_metrics
+    data = _data()
+    if seed is not None:
+        data["seed"] = seed
+    if ramp is not None:
+        data["contacts"][1]["recontact_ramp_time"] = ramp
+    if noise is not None:
+        for s in data["sensors"].values():
+            s["noise_variance"] = noise
+    sc = parse_scenario(data)
+    L = Experiment(sc).run().log
+    (_, re) = paired_lifecycle_metrics(sc, L)["lifecycle"]["board"]["detections"]
+    return re, L, int(np.searchsorted(L["t"], re["t"] - 1e-9))
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_recontact_moves_the_other_contact_within_the_goal(seed):
+    # issue 10's goal at lose_contact's re-contact, paired with the run whose board never returns, over three
+    # noise seeds (1 is the scene's): 0.33, 0.33, 0.34 N (0.87, 0.76, 0.76 N with the command in full at once);
+    # the touch seen in the cycle the true force crossed, the first peak 1.10-1.13x
+    re, L, k = _recontact(seed)
+    assert re["others_paired"]["table"] <= 0.5 and re["others_paired_before"]["table"] < 0.1
+    assert abs(re["delay_periods"]) <= 2 and re["peak_ratio"] <= 1.5
+
+
+def test_the_recontact_pushed_the_table_through_the_joints_the_board_row_broke_loose():
+    # the mechanism (contact_lifecycle.hpp, the re-contact note): the board's mount springs back onto the held
+    # tip; its force rises 7.5 -> 10.8 N within 10 ms of the touch, which the board's observer, restarted at the
+    # touch, takes as an input disturbance (its active state 0 -> 7 m/s^2, ramp or not). Applied in full at once,
+    # its command swings joint 1's torque by 73 N m within 30 ms, joint 1 breaks loose (0.077 rad/s) and joint 6
+    # slides (0.14 rad/s); the table dips 0.87 N. Ramped in, joint 1's torque swings 7.6 N m, joint 1 stays stuck,
+    # joint 6 slides 0.018 rad/s.
+    full, Lf, kf = _recontact(ramp=0.0)
+    ramped, Lr, kr = _recontact()
+    assert kf == kr
+    w = slice(kf, kf + 15)
+    for L in (Lf, Lr):
+        assert L["active_state"][w, 1].max() > 5.0 and L["f_true"][w, 1].max() > 10.0
+    assert np.ptp(Lf["tau"][w, 0]) > 40.0 and np.abs(Lf["qd"][w, 0]).max() > 0.02
+    assert np.ptp(Lr["tau"][w, 0]) < 15.0 and np.abs(Lr["qd"][w, 0]).max() < 1e-4
+    assert np.abs(Lf["qd"][w, 5]).max() > 3 * np.abs(Lr["qd"][w, 5]).max()
+    assert full["others_paired"]["table"] > 0.7 and ramped["others_paired"]["table"] <= 0.5
 
 
 def test_the_tables_drift_while_the_board_is_held_is_the_joints_stiction(lose_contact):
@@ -228,15 +275,17 @@ def test_the_tables_drift_while_the_board_is_held_is_the_joints_stiction(lose_co
 
 
 def test_the_board_sensors_noise_reaches_the_table_through_the_wrist_sensor():
-    # with the table's load cell noise-free and the board's sensor noisy (0.6 N^2), the re-contact moves the
-    # table 0.34 N with the board read by the wrist sensor (which also reads the table tip's friction along
-    # the board's normal) and 0.01 N with the board read by a load cell under its plate; the loss 0.00 N in
-    # both. (The cell, under the mount's step back, rings and sees the touch 3 periods after the true force:
-    # the reason the scene keeps the wrist sensor.)
+    # with the table's load cell noise-free and the board's sensor noisy (0.6 N^2), and the re-made row's command
+    # in full at once (recontact_ramp_time 0), the re-contact moves the table 0.34 N with the board read by the
+    # wrist sensor (which also reads the table tip's friction along the board's normal) and 0.01 N with the
+    # board read by a load cell under its plate; the loss 0.00 N in both. With the scene's ramp, on the wrist
+    # sensor: 0.00 N. (The cell, under the mount's step back, rings and sees the touch 3 periods after the true
+    # force: the reason the scene keeps the wrist sensor.)
     from multicontact.counterfactual import paired_lifecycle_metrics
 
-    def board_events(cell):
+    def board_events(cell, ramp=0.0):
         data = _data()
+        data["contacts"][1]["recontact_ramp_time"] = ramp
         data["sensors"]["table_cell"]["noise_variance"] = 0.0
         if cell:
             data["sensors"]["board_cell"] = {"type": "load_cell", "object": "board", "noise_variance": 0.6}
@@ -246,10 +295,10 @@ def test_the_board_sensors_noise_reaches_the_table_through_the_wrist_sensor():
         (loss,), (_, re) = life["losses"], life["detections"]
         return loss["others_paired"]["table"], re["others_paired"]["table"], re["delay_periods"]
 
-    wrist, cell = board_events(False), board_events(True)
-    assert wrist[0] < 0.05 and cell[0] < 0.05
-    assert wrist[1] > 0.2 and cell[1] < 0.05
-    assert cell[2] == 3 and wrist[2] <= 2
+    wrist, cell, ramped = board_events(False), board_events(True), board_events(False, 0.2)
+    assert wrist[0] < 0.05 and cell[0] < 0.05 and ramped[0] < 0.05
+    assert wrist[1] > 0.2 and cell[1] < 0.05 and ramped[1] < 0.05
+    assert cell[2] == 3 and wrist[2] <= 2 and ramped[2] <= 2
 
 
 def test_detection_before_the_true_crossing_is_negative_and_loss_delay_counts_periods():
@@ -377,6 +426,9 @@ def test_no_heap_allocation_per_cycle_through_every_phase(tmp_path):
                         {APPROACHING, TOUCHING, LOADED, LOST}), (out, seen)
         if out == "lose_alloc":
             assert (L["torque_scaling"][50:451] < 1).any()
+            # the re-contact after the loss, its command ramping in (the scene's recontact_ramp_time, 0.2 s)
+            k_lost, k_touch = np.argmax(ph[:, 1] == LOST), np.argmax(ph[:, 1] == TOUCHING)
+            assert 0 < k_lost < k_touch and k_touch + 100 < len(ph)
     lib = tmp_path / "libmccount.so"
     (tmp_path / "count.c").write_text(_COUNTER_C)
     subprocess.run([cc, "-O1", "-shared", "-fPIC", "-o", str(lib), str(tmp_path / "count.c")], check=True)

@@ -47,6 +47,7 @@ void validateLifecycle(const std::string& c, const ContactLifecycle& p) {
   nonneg(p.loss_confirm_speed, "loss_confirm_speed");
   nonneg(p.reapproach_speed, "reapproach_speed");
   nonneg(p.approach_timeout, "approach_timeout");
+  nonneg(p.recontact_ramp_time, "recontact_ramp_time");
   if (!(p.fast_loss_fraction >= 0 && p.fast_loss_fraction < 1))
     throw std::invalid_argument("contact '" + c + "': life cycle fast_loss_fraction must lie in [0, 1) (0: off)");
   if (p.reapproach_speed > p.max_approach_speed)
@@ -114,6 +115,7 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
       const bool gone = y_ok && mean < thr;
       if (gone || s.t >= 2.0 * p.release_time) {
         s.phase = ContactPhase::Free;
+        s.after_loss = false;
         s.t = 0.0;
         s.f_d = 0.0;
         ev |= kLifeLeft;
@@ -150,6 +152,7 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
       s.phase = ContactPhase::Lost;
       s.t = 0.0;
       s.f_d = 0.0;
+      s.after_loss = true;
       ev |= kLifeLost | kLifeLeft;
     }
   }
@@ -163,6 +166,13 @@ double guardedAcceleration(const ContactLifecycle& p, const LifecycleState& s, d
   if (s.phase == ContactPhase::Approaching) return p.approach_gain * (s.speed - v_n);
   if (s.phase == ContactPhase::Lost) return -p.approach_gain * v_n;
   return 0.0;
+}
+
+double commandAuthority(const ContactLifecycle& p, const LifecycleState& s) {
+  if (!s.after_loss || !(p.recontact_ramp_time > 0)) return 1.0;
+  if (s.phase == ContactPhase::Touching) return 0.0;
+  if (s.phase == ContactPhase::Loaded) return std::min(s.t / p.recontact_ramp_time, 1.0);
+  return 1.0;
 }
 
 }  // namespace multicontact

@@ -552,6 +552,7 @@ std::uint32_t update(const ControllerModel& model, ControllerData& d,
     }
     const bool managed = c.lifecycle.enabled;
     const bool reset = st.needs_reset;
+    const double authority = managed ? commandAuthority(c.lifecycle, st.life) : 1.0;  // a re-contact ramps in
     bool faulted = false;
     for (int j = 0; j < c.rows(); ++j, ++r, ++rc) {
       const double y = f_measured(r);
@@ -581,6 +582,10 @@ std::uint32_t update(const ControllerModel& model, ControllerData& d,
       if (!std::isfinite(u) || !std::isfinite(fh)) {
         d.status |= kNonFiniteCommand;
         u = 0.0;
+      }
+      if (authority < 1.0) {  // the observer is told the command applied (anti-windup)
+        u *= authority;
+        fc->setAppliedCommand(u);
       }
       // the normal velocity bound of a managed contact: damp the excess along the normal
       if (managed && j == 0) {
@@ -820,6 +825,7 @@ void Controller::release(const std::string& contact) {
     case ContactPhase::Lost:
       s.phase = ContactPhase::Free;
       s.t = 0.0;
+      s.after_loss = false;
       break;
     default:
       break;

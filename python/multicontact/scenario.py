@@ -41,7 +41,8 @@ import numpy as np
 
 from multicontact._core import ContactLifecycle as _Lifecycle
 #: life-cycle keys that may be 0 (the others must be > 0)
-_LIFE_NONNEG = ("touch_speed_tol", "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout")
+_LIFE_NONNEG = ("touch_speed_tol", "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout",
+                "recontact_ramp_time")
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 
@@ -323,12 +324,16 @@ CONTACT = _keys(
                       ("reapproach_speed", "m/s", "> 0: the controller approaches a lost contact held for hold_time "
                        "again itself, at this speed (0: off; the loop's `reapproach` is the other way)"),
                       ("approach_timeout", "s", "> 0: an approach without a touch after this long enters the safe stop "
-                       "(0: no bound)"))),
+                       "(0: no bound)"),
+                      ("recontact_ramp_time", "s", "> 0: after a loss, the re-made row's force-control command f^* "
+                       "ramps in over this time from the touch (a surface coming back by itself; 0: in full at "
+                       "once)"))),
 )
 #: the CONTACT keys that are ContactLifecycle fields (handed to Controller.set_contact_lifecycle)
 LIFECYCLE_PARAMS = ("k_sigma", "touch_speed_tol", "approach_gain", "max_approach_speed", "ramp_time", "release_time",
                     "loss_fraction", "loss_speed", "max_normal_speed", "normal_damping", "hold_time", "hold_speed",
-                    "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout")
+                    "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout",
+                    "recontact_ramp_time")
 TASK = _keys(
     Key("name", "string", None, doc="task name (default task<i>)"),
     Key("type", "choice", REQUIRED, choices=("orientation", "point", "joint", "com"),

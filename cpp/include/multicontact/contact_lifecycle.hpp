@@ -39,6 +39,23 @@
 //   min(fast_loss_fraction y_slow, y_slow - sqrt(2) k_sigma sigma) counts too (same false-alarm rate per
 //   sample as the mean at k_sigma): a load cell under a retracting mount rings for 4 ms after the step
 //   (3.5, 32, 12, then -1.9 N), and the mean of the last two first falls a cycle after the reading.
+// * re-contact after a loss: the surface that went away comes back by itself (lose_contact: the
+//   board's mount steps back onto the held tip) and its force rises faster than any command made it:
+//   7.5 -> 10.8 N within 10 ms while the ramp starts at the touch force. The row's observer, restarted
+//   at the touch with its active state 0, takes that rise as an input disturbance (p_hat 0 -> 7 m/s^2
+//   in 8 ms) and, at full authority, commanded the link away from the board (joint 1's torque +80 N m),
+//   which broke joints 1 and 6 loose; with the other joints partly stuck (the PUMA's Coulomb friction;
+//   the sensor noise dithers joint 2 loose in half the cycles, joint 3 stays stuck) the decoupling of
+//   the model's A no longer holds on the plant and the other contact's force dipped 0.6-0.9 N
+//   (lose_contact, paired; 0.00 N with the noise off: every joint of the table's chain then stays stuck).
+//   After a loss the re-made row's force-control command therefore ramps in: f^* x min(t /
+//   recontact_ramp_time, 1), t from the touch (0 in the touching cycle), the observer told the applied
+//   command (anti-windup); the compensation J^T f_hat acts in full at once (bumpless as any join).
+//   A first approach touches a surface at rest at the commanded speed, where the row's authority
+//   bounds the impact at once (make_contact's first peak), so it keeps f^* in full. Off by default
+//   (recontact_ramp_time 0): in the fault campaign's re-contacts (a 5 cm/s approach onto a table
+//   that came back, a contact falsely lost on zero readings) the weaker braking moved the stiction's
+//   end states by up to 0.6 N either way (README).
 // A row joining or leaving changes Gamma by what that row's force starts or stops being
 // compensated (J_c,i^T f_c_hat,i, the touch force at a join, the ramped-out force at a
 // release) plus the switch of its commanded acceleration; the rows of the other contacts,
@@ -90,6 +107,9 @@ struct ContactLifecycle {
   /// 0: no bound. A guarded move must not run on into whatever the pose reaches (campaign: a table 50 mm
   /// farther than assumed drove the PUMA's wrist into its singularity, q5 -> 0, and stalled there)
   double approach_timeout = 0.0;
+  /// > 0: after a loss, the re-made row's force-control command f^* ramps in over this time from
+  /// the touch [s] (0 in the touching cycle); 0: in full at once (see the re-contact note above)
+  double recontact_ramp_time = 0.0;
 };
 
 /// Throws std::invalid_argument naming the contact and the parameter (non-finite, <= 0,
@@ -110,6 +130,7 @@ struct LifecycleState {
   double y_slow = 0.0;   ///< the reading low-passed over 5 periods (while loaded), for the fast loss test
   double y_prev = 0.0;   ///< previous reading (NaN: none)
   bool y_prev_valid = false;
+  bool after_loss = false;  ///< lost since the last release / free approach: the next touch is a re-contact
 };
 
 /// Events of one lifecycleStep.
@@ -136,5 +157,9 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
 
 /// The guarded row's commanded acceleration (approach: k_a (v - v_n); lost: -k_a v_n).
 double guardedAcceleration(const ContactLifecycle& p, const LifecycleState& s, double v_n);
+
+/// The share of its force-control command f^* a row in the contact space applies this cycle: < 1
+/// only while a re-contact after a loss ramps in (recontact_ramp_time), else 1. In [0, 1].
+double commandAuthority(const ContactLifecycle& p, const LifecycleState& s);
 
 }  // namespace multicontact
