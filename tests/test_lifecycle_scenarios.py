@@ -12,7 +12,8 @@ MuJoCo with its joint friction and 0.6 N^2 sensor noise.
   <= 0.5 N when one joins or leaves (with the noise on, its force ripple alone is about that); with
   it on, paired with the same scene without the event (counterfactual.py): make_contact's join and
   its release with the posture's ramped return within 0.5 N (1.04 N with the return at once);
-  lose_contact's loss and re-contact bounded where they miss the goal;
+  lose_contact's loss and re-contact (its command ramped in, recontact_ramp_time; three seeds) within
+  0.5 N, and the mechanism the ramp removes (the returning board's command broke the joints loose);
 * the controller's own re-approach (reapproach_speed) runs lose_contact through the loop's phases;
 * the scenario keys: defaults from the controller, bad values named; the loop's schedule and its
   logs (phase, applied desired force, torque scaling); no heap allocation per cycle through every
