@@ -377,9 +377,10 @@ def _loss_delay(loop, k0):
 
 def test_fast_loss_declares_a_vanished_small_force_within_two_periods():
     """At 5 N with loss_fraction 0.1 the slow level (0.5 N) lies within the noise of the mean of two
-    readings (sigma 0.55 N): a vanished force took 2-4 periods. The fast test (the mean reading below
-    min(0.5 y_slow, y_slow - k sigma), y_slow the 5-period low-pass, not moving away) takes at most 2
-    (the goal: 4 ms), over 20 noise seeds; with it off, more on average."""
+    readings (sigma 0.55 N): a vanished force took 2-5 periods. The fast test (the mean of two readings
+    below min(0.5 y_slow, y_slow - k sigma), or the reading alone below min(0.5 y_slow, y_slow - sqrt(2) k
+    sigma), y_slow the 5-period low-pass, not moving away) takes at most 2 (the goal: 4 ms), 1.45 on
+    average over 20 noise seeds (README; 1.8 with the mean of two alone); with it off, more."""
     fast, slow = [], []
     for seed in range(20):
         for frac, out in ((0.5, fast), (0.0, slow)):
@@ -388,7 +389,7 @@ def test_fast_loss_declares_a_vanished_small_force_within_two_periods():
             loop.surface = None
             loop.run(0.03, cmd=5.0)
             out.append(_loss_delay(loop, k0))
-    assert max(fast) <= 2, fast
+    assert max(fast) <= 2 and np.mean(fast) <= 1.6, fast
     assert np.mean(slow) > np.mean(fast) + 0.5, (slow, fast)
 
 

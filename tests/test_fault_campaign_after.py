@@ -56,10 +56,10 @@ def test_case_meets_issue_10s_goals(campaign, case):
     t = L["t"]
     assert (p[(t > 2.0) & (t < 2.3)] == LOST).any() and p[-1] == LOADED
     loss = [x for x in compute_metrics(L)["lifecycle"]["table"]["losses"] if x["t"] >= 2.0]
-    # the fast loss test (the reading fell below half its 5-period low-pass): 1 period after the true force
-    # fell; the slow level alone (loss_fraction 0.1 x 5 N = 0.5 N, within the noise of the mean of two
-    # readings, sigma 0.55 N) took 3
-    assert loss[0]["t"] <= 2.0 + 0.01 and loss[0]["delay_periods"] <= 2 and loss[-1]["remade"]
+    # the fast loss test on the reading alone (below its 5-period low-pass's level): in the cycle the true
+    # force fell, 0 periods (1 with the mean of two readings alone); the slow level alone (loss_fraction
+    # 0.1 x 5 N = 0.5 N, within the noise of the mean of two readings, sigma 0.55 N) took 3
+    assert loss[0]["t"] <= 2.0 + 0.01 and loss[0]["delay_periods"] == 0 and loss[-1]["remade"]
     # lost once: the returning table pushes the tip away at > loss_speed with 36 N (no loss: the force is
     # above the command; the speed test alone declared it lost) and the unloading from that push is no
     # fast loss (the reading falls slower than its 5-period low-pass follows)

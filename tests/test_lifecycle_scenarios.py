@@ -96,7 +96,8 @@ def test_lose_contact_declares_holds_reapproaches_and_remakes(lose_contact):
     assert _transitions(p) == [APPROACHING, TOUCHING, LOADED, LOST, APPROACHING, TOUCHING, LOADED]
     lc = met["lifecycle"]["board"]
     (loss,) = lc["losses"]
-    assert loss["delay_periods"] <= 2 and loss["remade"]  # goal: lost within 4 ms = 2 periods
+    # goal: lost within 4 ms = 2 periods; the reading alone falls in the cycle the true force does: 0
+    assert loss["delay_periods"] == 0 and loss["remade"]
     assert 1.5 <= loss["t"] <= 1.5 + 0.004
     # held for hold_time, then approached again at approach_speed (the loop's schedule)
     t = L["t"]
@@ -193,12 +194,12 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
     assert loss["others_paired"]["table"] <= 0.5 and re["others_paired"]["table"] <= 0.5
     assert re["others_paired_before"]["table"] < 0.1
     assert counterfactual_scenario(sc, "loss", "board", loss["t"]).faults == []
-    (away,) = counterfactual_scenario(sc, "join", "board", re["t"]).faults
+    (away,) = counterfactual_scenario(sc, "recontact", "board", re["t"]).faults
     assert away.t_start == sc.faults[0].t_start and away.t_end == np.inf
     # without the ramp the re-contact was a step input disturbance on the table's row: its AOB's active state
     # fell by 0.7 m/s^2 within 0.2 s (0.52 -> -0.20); with it, it moves as in the run whose board never returns
     from multicontact.metrics import smooth
-    L1 = Experiment(counterfactual_scenario(sc, "join", "board", re["t"])).run().log
+    L1 = Experiment(counterfactual_scenario(sc, "recontact", "board", re["t"])).run().log
     t = L["t"]
     k0, k1 = np.searchsorted(t, re["t"]), np.searchsorted(t, re["t"] + 0.2)
     p, p1 = smooth(L["active_state"][:, 0]), smooth(L1["active_state"][:, 0])
@@ -442,3 +443,28 @@ def test_no_heap_allocation_per_cycle_through_every_phase(tmp_path):
     assert [l[0] for l in lines] == names, r.stdout
     for name, one, many in lines:
         assert int(one) == int(many) == 0, (name, one, many)
+
+
+def test_the_counterfactual_removes_the_cause_of_each_kind_of_event():
+    # which run an event is paired with (counterfactual.py), without simulating: a re-contact after a
+    # spike alone has no run that differs by the re-contact alone (a spike has no end to remove), so it is
+    # not paired; a first join after a fault on another contact started is caused by its schedule, not
+    # by the fault: its counterfactual never approaches and keeps the faults
+    import copy
+    from multicontact.counterfactual import counterfactual_scenario
+    sc = load_scenario("lose_contact")
+    (away,) = sc.faults
+    spike = copy.copy(away)
+    spike.kind = "spike"
+    only_spike = sc.replace(faults=[spike])
+    assert counterfactual_scenario(only_spike, "recontact", "board", away.t_start + 1.0) is None
+    assert counterfactual_scenario(only_spike, "loss", "board", away.t_start + 0.01).faults == []
+    (extended,) = counterfactual_scenario(sc, "recontact", "board", away.t_start + 1.0).faults
+    assert extended.t_end == np.inf
+    assert counterfactual_scenario(sc, "recontact", "board", away.t_start - 0.1) is None  # before the fault
+    late = sc.replace(contacts=[type(c)(**{**vars(c), "approach_at": away.t_start + 0.5}) if c.name == "table"
+                                else c for c in sc.contacts])
+    cf = counterfactual_scenario(late, "join", "table", away.t_start + 0.6)
+    assert cf.faults == late.faults and [c.approach_at for c in cf.contacts if c.name == "table"] == [
+        late.duration + 1.0]
+    assert counterfactual_scenario(sc, "loss", "board", away.t_start - 0.1) is None  # no fault had started

@@ -26,17 +26,23 @@ from multicontact.metrics import compute_metrics, lifecycle_metrics
 
 
 def counterfactual_scenario(sc, kind: str, contact: str, t: float):
-    """The scenario without the cause of ``kind`` ("join", "loss", "release") of ``contact`` at ``t``
-    [s]; None if nothing scheduled or injected caused it (e.g. the first approach at t = 0)."""
-    started = [f.t_start for f in sc.faults if f.kind != "start_gap"]
-    if started and min(started) <= t:
-        if kind == "join":  # a re-contact: the faults that started by t never end
-            faults = copy.deepcopy(sc.faults)
-            for f in faults:
-                if f.kind != "start_gap" and f.t_start <= t and f.kind != "spike":
-                    f.t_end, f.duration = math.inf, None
-            return sc.replace(faults=faults)
-        return sc.replace(faults=[f for f in sc.faults if f.kind == "start_gap"])
+    """The scenario without the cause of ``kind`` of ``contact`` at ``t`` [s]: "loss" (the faults that
+    started by t removed), "recontact" (a join after a loss: the faults that started by t never end),
+    "join" (a first join: the scheduled approach never starts), "release" (the release never comes);
+    None if nothing scheduled or injected caused it (a first approach at t = 0, a loss before any
+    fault, a re-contact after a spike alone: a spike has no end to remove, and a run without it
+    never loses the contact, so no run differs by the re-contact alone)."""
+    started = [f for f in sc.faults if f.kind != "start_gap" and f.t_start <= t]
+    if kind == "loss":
+        return sc.replace(faults=[f for f in sc.faults if f.kind == "start_gap"]) if started else None
+    if kind == "recontact":
+        faults = copy.deepcopy(sc.faults)
+        extended = 0
+        for f in faults:
+            if f.kind not in ("start_gap", "spike") and f.t_start <= t:
+                f.t_end, f.duration = math.inf, None
+                extended += 1
+        return sc.replace(faults=faults) if extended else None
     contacts = copy.deepcopy(sc.contacts)
     (c,) = [c for c in contacts if c.name == contact]
     if kind == "join" and c.approach_at > 0.0:

@@ -359,7 +359,8 @@ def lifecycle_metrics(L: dict, paired=None) -> dict:
       (N), ``remade`` (loaded again later);
     * ``releases``: each release that ended free: ``others`` (N);
     * ``phase_time``: seconds spent in each phase.
-    ``paired(kind, contact, t)`` (optional: "join" / "loss" / "release", the contact's name, the event's
+    ``paired(kind, contact, t)`` (optional: "join" / "recontact" (a join after a loss) / "loss" / "release",
+    the contact's name, the event's
     time) returns the log of the same scene without the event's cause, or None; each event then also has
     ``others_paired`` and ``others_paired_before`` (_others_paired: what the event causes)."""
     if "contact_phase" not in L or not len(L["t"]):
@@ -400,7 +401,7 @@ def lifecycle_metrics(L: dict, paired=None) -> dict:
                                                             float("nan")),
                         "first_peak": peak, "command": cmd, "peak_ratio": peak / cmd if cmd > 0 else float("nan"),
                         "others": _others_change(L, j, int(k), fs, dt)})
-            _pair(det[-1], "join", int(k))
+            _pair(det[-1], "recontact" if (p[:k] == LOST).any() else "join", int(k))
         for k in np.where((p == LOST) & (prev != LOST))[0]:
             k_l = k - 1
             while k_l > 0 and p[k_l - 1] == LOADED:
