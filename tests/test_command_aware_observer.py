@@ -138,3 +138,31 @@ def test_scenario_key_only_for_the_aob():
     d["contacts"][0].update(controller="aob", observer_edge_q=-1.0)
     with pytest.raises(ScenarioError, match="observer_edge_q"):
         parse_scenario(d, sc0.path)
+
+
+def test_the_coupling_is_the_joint_friction_the_compensation_leaves():
+    """Why a step moves the OTHER contacts (aob.md section 11, "Coupling"): 4.2 static with the
+    command-aware observer, noise free (deterministic). With an exact plant the decoupled law keeps the
+    other contacts within 0.01 N (the paper's decoupling); with the PUMA's joint friction compensated at
+    s = 0.8 the step moves the joints and the 20 % of the wrist's Coulomb friction left over pushes the
+    other contacts (0.62 N peak, measured); compensating 0.9 of it leaves 0.47 N, all steps still
+    settling in the designed time. With the sensor noise the peaks add the noise's excursions (README
+    "Fidelity": 1.15 -> 0.81 N), and the quiet hold needs the under-compensation, so 0.9 settles fewer."""
+    from multicontact import attribution as A
+    sc0 = load_scenario("paper_4_2_static")
+    data = tomllib.loads(open(sc0.path).read())
+    V = dict(F.VARIANTS)
+
+    def run(mods):
+        d = copy.deepcopy(data)
+        for f in mods:
+            f(d)
+        A._no_noise(d)
+        return F.row(compute_metrics(run_scenario(parse_scenario(d, sc0.path)).log))
+
+    ca = V["extraction + command-aware observer"]
+    exact, s08 = run(ca + (A._exact,)), run(ca)
+    s09 = run(V["... + 0.9 of the joint friction compensated"])
+    assert exact["coupling"] < 0.05, exact
+    assert 0.4 < s08["coupling"] and s09["coupling"] < s08["coupling"] - 0.1, (s08, s09)
+    assert s08["settled"] == s09["settled"] == 12 and s09["median"] < 0.27, (s08, s09)

@@ -20,6 +20,10 @@ extraction + command-aware observer             on top of friction extraction, e
                                                 for the hold (``observer_q`` = COMMAND_AWARE_Q: q_f = 1e-4,
                                                 q_p = 0.1) and fast for the transient (``observer_edge_q`` = 3,
                                                 decaying with 0.2 s after each command edge; aob.md sec. 11)
+... + 0.9 of the joint friction compensated     the same with ``[compensation] joint_friction_fraction`` =
+                                                COUPLING_FRACTION (0.9 instead of 0.8): less of the wrist's
+                                                Coulomb friction left to act on the other contacts when a
+                                                step moves the joints (the coupling), fewer steps settled
 ==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
@@ -73,6 +77,15 @@ def _command_aware(d):
         c["observer_edge_q"] = COMMAND_AWARE_EDGE_Q
 
 
+#: the compensated fraction of the identified joint friction that trades settled steps for coupling (aob.md
+#: section 11, "Coupling"): chosen on 4.2 static over seeds 1-6 from 0.8, 0.85, 0.9, 1.0, checked on seeds 7-12
+COUPLING_FRACTION = 0.9
+
+
+def _coupling_fraction(d):
+    d.setdefault("compensation", {})["joint_friction_fraction"] = COUPLING_FRACTION
+
+
 def _stiffness(d):
     for c in d.get("contacts", []):
         c["stiffness_estimation"] = True
@@ -86,6 +99,7 @@ VARIANTS = [
     ("+ stiffness estimation", (_compensate, _extract, _stiffness)),
     ("extraction + tangential friction compensation", (_compensate, _extract, _tangential)),
     ("extraction + command-aware observer", (_compensate, _extract, _command_aware)),
+    ("... + 0.9 of the joint friction compensated", (_compensate, _extract, _command_aware, _coupling_fraction)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
