@@ -249,7 +249,11 @@ def test_no_heap_allocation_per_cycle(tmp_path):
     assert "[sensors.wrist]\n" in text
     extracted = text.replace("[sensors.wrist]\n", "[sensors.wrist]\ncontact_forces = \"extraction\"\n")
     fidelity, tangential = tmp_path / "fidelity.toml", tmp_path / "tangential.toml"
-    fidelity.write_text(extracted + '\n[compensation]\njoint_friction = "identify"\ntangential_friction = "measured"\n')
+    # (and the command-aware joint friction compensation, the forearm's first edge moved into the counted cycles)
+    assert extracted.count("start = 1.0, stop = 5.0") == 1
+    fidelity.write_text(extracted.replace("start = 1.0, stop = 5.0", "start = 0.5, stop = 5.0") +
+                        '\n[compensation]\njoint_friction = "identify"\ntangential_friction = "measured"\n'
+                        'joint_friction_edge_fraction = 1.0\n')
     tangential.write_text(extracted + '\n[compensation]\ntangential_friction = "model"\n')
     names = (*SCENARIOS, str(faults), str(fidelity), str(tangential))
     r = subprocess.run([sys.executable, "-c", _DRIVER, str(lib), *names], capture_output=True, text=True,

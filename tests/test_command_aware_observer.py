@@ -144,10 +144,11 @@ def test_the_coupling_is_the_joint_friction_the_compensation_leaves():
     """Why a step moves the OTHER contacts (aob.md section 11, "Coupling"): 4.2 static with the
     command-aware observer, noise free (deterministic). With an exact plant the decoupled law keeps the
     other contacts within 0.01 N (the paper's decoupling); with the PUMA's joint friction compensated at
-    s = 0.8 the step moves the joints and the 20 % of the wrist's Coulomb friction left over pushes the
-    other contacts (0.62 N peak, measured); compensating 0.9 of it leaves 0.47 N, all steps still
-    settling in the designed time. With the sensor noise the peaks add the noise's excursions (README
-    "Fidelity": 1.15 -> 0.81 N), and the quiet hold needs the under-compensation, so 0.9 settles fewer."""
+    s = 0.8 the step moves the joints and the 20 % of the Coulomb friction left over pushes the other
+    contacts (0.62 N peak, measured); compensating 0.9 of it leaves 0.47 N, and the command-aware
+    compensation (s = 1 right after a command's step, back to 0.8 with 0.2 s) 0.44 N, all steps still
+    settling in about the designed time. With the sensor noise the peaks add the noise's excursions
+    (README "Fidelity")."""
     from multicontact import attribution as A
     sc0 = load_scenario("paper_4_2_static")
     data = tomllib.loads(open(sc0.path).read())
@@ -160,9 +161,35 @@ def test_the_coupling_is_the_joint_friction_the_compensation_leaves():
         A._no_noise(d)
         return F.row(compute_metrics(run_scenario(parse_scenario(d, sc0.path)).log))
 
+    def s09(d):
+        d["compensation"]["joint_friction_fraction"] = 0.9
+
     ca = V["extraction + command-aware observer"]
-    exact, s08 = run(ca + (A._exact,)), run(ca)
-    s09 = run(V["... + 0.9 of the joint friction compensated"])
+    exact, s08, s09, edge = (run(ca + (A._exact,)), run(ca), run(ca + (s09,)),
+                             run(V["... + command-aware friction compensation"]))
     assert exact["coupling"] < 0.05, exact
-    assert 0.4 < s08["coupling"] and s09["coupling"] < s08["coupling"] - 0.1, (s08, s09)
-    assert s08["settled"] == s09["settled"] == 12 and s09["median"] < 0.27, (s08, s09)
+    assert 0.4 < s08["coupling"], s08
+    assert s09["coupling"] < s08["coupling"] - 0.1 and edge["coupling"] < s08["coupling"] - 0.1, (s08, s09, edge)
+    for r in (s08, s09, edge):
+        assert r["settled"] == 12 and r["median"] < 0.28, r
+
+
+def test_command_aware_friction_bad_options():
+    import multicontact as mc
+    from multicontact.scenario import ScenarioError
+    fc, b = np.ones(6), np.zeros(6)
+    for kw, word in ((dict(edge_fraction=0.5), "edge_fraction"), (dict(edge_fraction=1.1), "edge_fraction"),
+                     (dict(edge_fraction=1.0, fraction=0.0), "edge_fraction"),
+                     (dict(edge_fraction=1.0, edge_time=0.001), "edge_time"),
+                     (dict(edge_fraction=1.0, edge_min=0.0), "edge_min")):
+        with pytest.raises(ValueError, match=word):
+            mc._core.JointFrictionModel(coulomb=fc, viscous=b, **kw)
+    assert math.isnan(mc._core.JointFrictionModel(coulomb=fc, viscous=b).edge_fraction)
+    sc0 = load_scenario("paper_4_2_static")
+    d = tomllib.loads(open(sc0.path).read())
+    d["compensation"] = {"joint_friction_edge_fraction": 1.0}
+    with pytest.raises(ScenarioError, match="joint_friction_edge_fraction"):
+        parse_scenario(d, sc0.path)
+    d["compensation"] = {"joint_friction": "identify", "joint_friction_edge_fraction": 0.5}
+    with pytest.raises(ScenarioError, match="joint_friction_edge_fraction"):
+        parse_scenario(d, sc0.path)

@@ -22,19 +22,27 @@ void bind_friction(nb::module_& m) {
                                  "towards the commanded acceleration's direction (joint_friction.hpp).")
       .def("__init__",
            [](JointFrictionModel* self, const Eigen::VectorXd& coulomb, const Eigen::VectorXd& viscous, double v_s,
-              double a_s, double fraction) {
+              double a_s, double fraction, double edge_fraction, double edge_time, double edge_min, double h) {
              JointFrictionModel f;
              f.coulomb = coulomb, f.viscous = viscous, f.v_s = v_s, f.a_s = a_s, f.fraction = fraction;
+             f.edge_fraction = edge_fraction, f.edge_time = edge_time, f.edge_min = edge_min, f.h = h;
              multicontact::validateJointFriction(f, static_cast<int>(coulomb.size()));
              new (self) JointFrictionModel(f);
            },
            "coulomb"_a, "viscous"_a, "v_s"_a = JointFrictionModel().v_s, "a_s"_a = JointFrictionModel().a_s,
-           "fraction"_a = JointFrictionModel().fraction)
+           "fraction"_a = JointFrictionModel().fraction, "edge_fraction"_a = JointFrictionModel().edge_fraction,
+           "edge_time"_a = JointFrictionModel().edge_time, "edge_min"_a = JointFrictionModel().edge_min,
+           "h"_a = JointFrictionModel().h)
       .def_prop_ro("coulomb", [](const JointFrictionModel& f) { return f.coulomb; })
       .def_prop_ro("viscous", [](const JointFrictionModel& f) { return f.viscous; })
       .def_prop_ro("v_s", [](const JointFrictionModel& f) { return f.v_s; })
       .def_prop_ro("a_s", [](const JointFrictionModel& f) { return f.a_s; })
       .def_prop_ro("fraction", [](const JointFrictionModel& f) { return f.fraction; })
+      .def_prop_ro("edge_fraction", [](const JointFrictionModel& f) { return f.edge_fraction; },
+                   "s right after a force command's step (NaN: off), decaying to fraction with edge_time")
+      .def_prop_ro("edge_time", [](const JointFrictionModel& f) { return f.edge_time; })
+      .def_prop_ro("edge_min", [](const JointFrictionModel& f) { return f.edge_min; })
+      .def_prop_ro("h", [](const JointFrictionModel& f) { return f.h; })
       .def("torque",
            [](const JointFrictionModel& f, const Eigen::VectorXd& qdot, const Eigen::VectorXd& qddot_cmd) {
              const Eigen::Index n = f.coulomb.size();

@@ -116,6 +116,7 @@ ControllerData::ControllerData(const ControllerModel& model)
       friction_v(VectorXd::Zero(model.robot->na())),
       friction_a(VectorXd::Zero(model.robot->na())),
       friction_llt(model.robot->nv()),
+      friction_fd_prev(VectorXd::Zero(model.options.max_contact_rows)),
       tangential(model.contacts.size()),
       tau_tangential(VectorXd::Zero(model.robot->na())),
       tangential_row(Eigen::RowVectorXd::Zero(model.robot->nv())) {
@@ -438,6 +439,16 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
       const auto& act = robot.actuatedDofs();
       for (size_t a = 0; a < act.size(); ++a) d.friction_v(a) = rd.v(act[a]), d.friction_a(a) = d.friction_acc(act[a]);
       jointFrictionTorque(model.joint_friction, d.friction_v, d.friction_a, d.tau_friction);
+      const JointFrictionModel& jf = model.joint_friction;
+      if (!std::isnan(jf.edge_fraction)) {  // command-aware: s raised after a force command's step
+        bool edge = false;
+        if (d.friction_fd_rows == m)
+          for (int i = 0; i < m; ++i) edge = edge || std::abs(d.f_desired(i) - d.friction_fd_prev(i)) > jf.edge_min;
+        d.friction_fd_prev.head(m) = d.f_desired.head(m);
+        d.friction_fd_rows = m;
+        d.friction_edge_w = edge ? 1.0 : d.friction_edge_w * std::exp(-jf.h / jf.edge_time);
+        d.tau_friction *= (jf.fraction + (jf.edge_fraction - jf.fraction) * d.friction_edge_w) / jf.fraction;
+      }
       d.tau += d.tau_friction;
     }
   }

@@ -30,6 +30,14 @@ void validateJointFriction(const JointFrictionModel& m, int na) {
   requirePositive(m.a_s, "a_s");
   if (!std::isfinite(m.fraction) || m.fraction < 0.0 || m.fraction > 1.0)
     throw std::invalid_argument("joint friction: fraction must be in [0, 1], got " + std::to_string(m.fraction));
+  if (!std::isnan(m.edge_fraction) &&
+      !(m.edge_fraction >= m.fraction && m.edge_fraction <= 1.0 && m.fraction > 0.0))
+    throw std::invalid_argument("joint friction: edge_fraction must be in [fraction, 1] with fraction > 0 (NaN: off), got " +
+                                std::to_string(m.edge_fraction) + " with fraction " + std::to_string(m.fraction));
+  requirePositive(m.h, "h");
+  requirePositive(m.edge_min, "edge_min");
+  if (!std::isfinite(m.edge_time) || m.edge_time < m.h)
+    throw std::invalid_argument("joint friction: edge_time must be finite and >= h, got " + std::to_string(m.edge_time));
 }
 
 void jointFrictionTorque(const JointFrictionModel& m, const Eigen::Ref<const Eigen::VectorXd>& qdot,

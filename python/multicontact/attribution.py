@@ -120,6 +120,14 @@ def _no_friction_compensation(d):
     comp["joint_friction"] = "off"
 
 
+def _no_command_aware_friction(d):
+    comp = d.get("compensation", {})
+    if comp.get("joint_friction_edge_fraction") is None:
+        raise Skip("no command-aware joint friction compensation ([compensation] joint_friction_edge_fraction)")
+    comp.pop("joint_friction_edge_fraction")
+    comp.pop("joint_friction_edge_time", None)
+
+
 def _no_tangential_compensation(d):
     comp = d.get("compensation", {})
     if comp.get("tangential_friction", "off") == "off":
@@ -196,6 +204,7 @@ VARIANTS = [
     ("R = windowed variance of the readings", _paper_variance),
     ("no stiffness estimation", _no_stiffness_estimation),
     ("no command-aware observer", _no_command_aware),
+    ("no command-aware friction compensation", _no_command_aware_friction),
     ("default observer design", _default_observer),
     ("exact model", _exact),
 ]

@@ -439,9 +439,9 @@ def _joint_friction_model(sc: Scenario, est):
     """The controller's JointFrictionModel from an identification (the scenario's keys, the C++
     defaults for those it does not give)."""
     cp = sc.compensation
-    kw = {k: getattr(cp, f"joint_friction_{k}") for k in ("fraction", "v_s", "a_s")
+    kw = {k: getattr(cp, f"joint_friction_{k}") for k in ("fraction", "v_s", "a_s", "edge_fraction", "edge_time")
           if getattr(cp, f"joint_friction_{k}") is not None}
-    return mc._core.JointFrictionModel(coulomb=est.coulomb, viscous=est.viscous, **kw)
+    return mc._core.JointFrictionModel(coulomb=est.coulomb, viscous=est.viscous, h=sc.timing.control_dt, **kw)
 
 
 class SimulationDiverged(RuntimeError):

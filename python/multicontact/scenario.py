@@ -427,6 +427,11 @@ COMPENSATION = _keys(
         "blend", positive=True),
     Key("joint_friction_a_s", "number", None, "rad/s^2", "acceleration scale of the at-rest direction "
         "(the commanded acceleration)", positive=True),
+    Key("joint_friction_edge_fraction", "number", None, "", "command-aware compensation: the compensated fraction "
+        "right after a contact's force command steps, in [joint_friction_fraction, 1], decaying back with "
+        "joint_friction_edge_time (the coupling, aob.md section 11)", nonneg=True),
+    Key("joint_friction_edge_time", "number", None, "s", "joint_friction_edge_fraction: decay time constant",
+        positive=True),
     Key("tangential_friction", "choice", "off", choices=("off", "measured", "model"),
         doc="tangential (surface) friction compensation J_p^T f_t at the contacts whose sensor splits its wrench "
         "(contact_forces = \"extraction\"; tangential_friction.hpp): measured = the extracted f_t, model = "
@@ -654,6 +659,12 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
         v = getattr(sc.compensation, k)
         if v is not None and v > 1.0:
             raise ScenarioError(f, f"compensation.{k}", f"must be in [0, 1], got {v:g}")
+    ef = sc.compensation.joint_friction_edge_fraction
+    if ef is not None:
+        s = 0.8 if sc.compensation.joint_friction_fraction is None else sc.compensation.joint_friction_fraction
+        if sc.compensation.joint_friction != "identify" or not (0.0 < s <= ef <= 1.0):
+            raise ScenarioError(f, "compensation.joint_friction_edge_fraction", f"needs joint_friction = \"identify\" "
+                                f"and joint_friction_fraction (0.8 if not given) > 0, <= it <= 1 (got {ef:g})")
     for i, raw in enumerate(data.get("faults", [])):  # kind-specific keys: only those the file gives
         kind = raw.get("kind")
         for k in raw:

@@ -149,6 +149,9 @@ struct ControllerData {
   VectorXd friction_acc;                ///< nv: q_ddot_cmd = A^-1 (Gamma - h - J_c^T f_c_hat)
   VectorXd friction_v, friction_a;      ///< n_a scratch
   Eigen::LLT<MatrixXd> friction_llt;    ///< A's factor (sized once)
+  VectorXd friction_fd_prev;            ///< last cycle's f_desired (edge_fraction's edges)
+  int friction_fd_rows = -1;            ///< its rows (-1: none yet; a changed count is no edge)
+  double friction_edge_w = 0.0;         ///< edge_fraction's weight, 1 at an edge, decaying
   // --- tangential friction compensation ---
   std::vector<TangentialFrictionState> tangential;  ///< one per model contact: input, mu_hat, applied f_t
   VectorXd tau_tangential;              ///< n_a: the compensation J_p^T f_t added this cycle

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 
 namespace multicontact {
 
@@ -25,10 +26,19 @@ struct JointFrictionModel {
   double v_s = 0.002;        ///< velocity scale of the blend and of the Coulomb switch [rad/s], > 0
   double a_s = 0.05;         ///< acceleration scale of the at-rest direction [rad/s^2], > 0
   double fraction = 0.8;     ///< s: compensated fraction, in [0, 1]
+  // Command-aware compensation (off by default): s is raised to edge_fraction in the cycle in which a
+  // contact's force command steps by more than edge_min and decays back as exp(-t / edge_time). The
+  // step moves the joints, and the friction s < 1 leaves is a disturbance on every OTHER contact
+  // (the coupling, aob.md sec. 11); the hold keeps s, whose under-compensation keeps it quiet.
+  double edge_fraction = std::numeric_limits<double>::quiet_NaN();  ///< NaN: off; in [fraction, 1]
+  double edge_time = 0.2;    ///< decay time constant [s], >= h
+  double edge_min = 1.0;     ///< least change of a force command in one cycle that is an edge [N], > 0
+  double h = 0.002;          ///< servo period [s], > 0
 };
 
 /// Throws std::invalid_argument naming the offending field (sizes != na, negative or
-/// non-finite values, v_s or a_s <= 0, fraction outside [0, 1]).
+/// non-finite values, v_s or a_s <= 0, fraction outside [0, 1]; edge_fraction outside
+/// [fraction, 1] or with fraction = 0, edge_time < h, edge_min or h <= 0).
 void validateJointFriction(const JointFrictionModel& model, int na);
 
 /// tau_f for the actuated joints (sizes na). Allocation-free; non-finite inputs give 0 on
