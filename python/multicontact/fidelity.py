@@ -4,9 +4,10 @@ issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
 
-Variants (cumulative down to stiffness estimation; the last two add the tangential compensation or the
+Variants (cumulative down to stiffness estimation; the next two add the tangential compensation or the
 command-aware observer to friction extraction, not to stiffness estimation, so that each is measured on
-its own; each a change of the scenario's TOML dict, the plant and noise unchanged):
+its own, and the last the command-aware friction compensation to the command-aware observer; each a
+change of the scenario's TOML dict, the plant and noise unchanged):
 
 ==============================================  ==============================================================
 paper law                                       the scenario as shipped
@@ -20,10 +21,11 @@ extraction + command-aware observer             on top of friction extraction, e
                                                 for the hold (``observer_q`` = COMMAND_AWARE_Q: q_f = 1e-4,
                                                 q_p = 0.1) and fast for the transient (``observer_edge_q`` = 3,
                                                 decaying with 0.2 s after each command edge; aob.md sec. 11)
-... + 0.9 of the joint friction compensated     the same with ``[compensation] joint_friction_fraction`` =
-                                                COUPLING_FRACTION (0.9 instead of 0.8): less of the wrist's
-                                                Coulomb friction left to act on the other contacts when a
-                                                step moves the joints (the coupling), fewer steps settled
+... + command-aware friction compensation      the same with ``[compensation] joint_friction_edge_fraction``
+                                                = 1: the whole identified friction compensated right after a
+                                                force command's step, decaying to the hold's 0.8 with 0.2 s;
+                                                less friction left to push the OTHER contacts while the step
+                                                moves the joints (the coupling, aob.md sec. 11)
 ==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
@@ -77,13 +79,15 @@ def _command_aware(d):
         c["observer_edge_q"] = COMMAND_AWARE_EDGE_Q
 
 
-#: the compensated fraction of the identified joint friction that trades settled steps for coupling (aob.md
-#: section 11, "Coupling"): chosen on 4.2 static over seeds 1-6 from 0.8, 0.85, 0.9, 1.0, checked on seeds 7-12
-COUPLING_FRACTION = 0.9
+#: the compensated fraction of the identified joint friction right after a force command's step and its
+#: decay time (aob.md section 11, "Coupling"): chosen on 4.2 static over seeds 1-6 (decay 0.1 or 0.2 s),
+#: checked on seeds 7-12
+EDGE_FRACTION, EDGE_FRACTION_TIME = 1.0, 0.2
 
 
-def _coupling_fraction(d):
-    d.setdefault("compensation", {})["joint_friction_fraction"] = COUPLING_FRACTION
+def _command_aware_friction(d):
+    d.setdefault("compensation", {}).update(joint_friction_edge_fraction=EDGE_FRACTION,
+                                            joint_friction_edge_time=EDGE_FRACTION_TIME)
 
 
 def _stiffness(d):
@@ -99,7 +103,7 @@ VARIANTS = [
     ("+ stiffness estimation", (_compensate, _extract, _stiffness)),
     ("extraction + tangential friction compensation", (_compensate, _extract, _tangential)),
     ("extraction + command-aware observer", (_compensate, _extract, _command_aware)),
-    ("... + 0.9 of the joint friction compensated", (_compensate, _extract, _command_aware, _coupling_fraction)),
+    ("... + command-aware friction compensation", (_compensate, _extract, _command_aware, _command_aware_friction)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
