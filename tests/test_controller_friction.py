@@ -103,3 +103,24 @@ def test_one_switch_for_every_contacts_force_controller():
     assert {c.controller for c in sc.contacts} == {"pi"}
     with pytest.raises(ScenarioError, match="force_controller"):
         _scene(force_controller="lqr")
+
+
+def test_command_aware_fraction_is_raised_at_a_force_step_and_decays():
+    """edge_fraction (the coupling, aob.md sec. 11): moving, the compensation is s times the identified
+    law; s = fraction until a contact's force command steps by more than edge_min, edge_fraction in that
+    cycle, then back to fraction as exp(-t / edge_time). A change below edge_min is no step."""
+    from multicontact._core import PiForceController
+    f = _core.JointFrictionModel(coulomb=FC, viscous=B, fraction=0.8, edge_fraction=1.0, edge_time=0.02,
+                                 edge_min=1.0, h=0.002)
+    c = _controller(f)
+    c.add_point_contact("a", "link6", [0, 0, 0.165], [0, 0, -1])
+    c.set_force_controller("a", 0, PiForceController(1.0, 10.0, 0.0, 0.002))
+    v = np.array([0.3, -0.2, 0.4, 0.5, -0.6, 0.2])  # every |v| >> v_s: the torque is s (Fc sign v + B v)
+    friction = FC * np.sign(v) + B * v
+    s = []
+    for fd in (5.0, 5.0, 5.5, 15.0, 15.0, 15.0, 15.0):
+        c.update(Q0, v, np.array([5.0]), np.array([fd]))
+        s.append(np.linalg.lstsq(friction[:, None], c.friction_torque, rcond=None)[0][0])
+    d = np.exp(-0.002 / 0.02)
+    np.testing.assert_allclose(s, [0.8, 0.8, 0.8, 1.0, 0.8 + 0.2 * d, 0.8 + 0.2 * d ** 2, 0.8 + 0.2 * d ** 3],
+                               rtol=1e-9)
