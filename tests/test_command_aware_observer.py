@@ -47,12 +47,15 @@ def test_the_weight_is_raised_at_an_edge_and_decays(design):
     c = make_aob(design, R_init=NOISE, Q=HOLD_Q, q_p_edge=EDGE_Q, edge_time=0.2)
     c.reset(5.0)
     w = []
+    emin = 3 * math.sqrt(NOISE)  # the default edge_min: 3 sqrt(R_init)
     for k in range(800):
-        fd = 5.0 + (0.5 if 50 <= k < 100 else 0.0) + (10.0 if k >= 100 else 0.0)  # 0.5 N < 3 sqrt(R): no edge
+        fd = 5.0 + (0.5 if 50 <= k < 100 else 0.0) + (10.0 if k >= 100 else 0.0)  # 0.5 N < edge_min: in part
         c.update(5.0, fd, 0.0)
         w.append(c.active_weight)
     w = np.array(w)
-    assert np.all(w[:100] == HOLD_Q[3])
+    assert np.all(w[:50] == HOLD_Q[3])
+    assert w[50] == pytest.approx(HOLD_Q[3] + (EDGE_Q - HOLD_Q[3]) * 0.5 / emin, rel=1e-12)  # in proportion
+    assert w[99] == pytest.approx(w[50] - (w[50] - HOLD_Q[3]) * (1 - math.exp(-49 * H / 0.2)), rel=1e-9)
     assert w[100] == EDGE_Q
     assert w[200] == pytest.approx(HOLD_Q[3] + (EDGE_Q - HOLD_Q[3]) * math.exp(-100 * H / 0.2), rel=1e-9)
     assert np.all(np.diff(w[100:]) <= 0) and w[-1] == pytest.approx(HOLD_Q[3], abs=0.01)
@@ -61,6 +64,20 @@ def test_the_weight_is_raised_at_an_edge_and_decays(design):
     off = make_aob(design, Q=HOLD_Q)
     off.update(5.0, 15.0, 0.0)
     assert off.active_weight == HOLD_Q[3]  # off by default (q_p_edge NaN)
+
+
+def test_a_step_is_an_edge_however_noisy_the_readings(design):
+    """The edge is the command's change against the designed noise (3 sqrt(R_init)), not the on-line R:
+    with 100 N^2 readings (4.1's roughness while sliding) R grows to ~100 N^2, and a 5 N step must still
+    raise q_p in full (with 3 sqrt(R) = 30 N it never did)."""
+    c = make_aob(design, R_init=NOISE, Q=HOLD_Q, q_p_edge=EDGE_Q, edge_time=0.2)
+    c.reset(5.0)
+    rng = np.random.default_rng(4)
+    for k in range(400):
+        c.update(5.0 + rng.normal(0.0, 10.0), 5.0, 0.0)
+    assert c.R > 50.0
+    c.update(5.0 + rng.normal(0.0, 10.0), 10.0, 0.0)
+    assert c.active_weight == EDGE_Q
 
 
 def test_fast_for_the_transient_quiet_for_the_hold(design):
@@ -125,7 +142,7 @@ def test_scene_settles_more_steps():
     ca = settled(V["extraction + command-aware observer"])
     base = settled(V["+ friction extraction"])
     hold = settled(V["+ friction extraction"], {"observer_q": list(F.COMMAND_AWARE_Q)})
-    assert ca >= 9 and ca >= base + 2 and ca >= hold, (ca, base, hold)
+    assert ca >= 10 and ca >= base + 2 and ca >= hold, (ca, base, hold)
 
 
 def test_scenario_key_only_for_the_aob():
@@ -137,6 +154,13 @@ def test_scenario_key_only_for_the_aob():
         parse_scenario(d, sc0.path)
     d["contacts"][0].update(controller="aob", observer_edge_q=-1.0)
     with pytest.raises(ScenarioError, match="observer_edge_q"):
+        parse_scenario(d, sc0.path)
+    d["contacts"][0].update(observer_edge_q=3.0, observer_edge_time=0.001)
+    with pytest.raises(ScenarioError, match=r"contacts\[0\]\.observer_edge_time.*control_dt"):
+        parse_scenario(d, sc0.path)
+    del d["contacts"][0]["observer_edge_q"]
+    d["contacts"][0]["observer_edge_time"] = 0.3
+    with pytest.raises(ScenarioError, match=r"contacts\[0\]\.observer_edge_time.*only with observer_edge_q"):
         parse_scenario(d, sc0.path)
 
 

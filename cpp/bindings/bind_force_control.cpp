@@ -189,7 +189,7 @@ void bind_force_control(nb::module_& m) {
       .def_rw("stiffness", &AobParams::stiffness, "on-line stiffness estimation (StiffnessEstimatorParams)")
       .def_rw("q_p_edge", &AobParams::q_p_edge, "active-state weight right after a command edge (NaN: off)")
       .def_rw("edge_time", &AobParams::edge_time, "decay time constant of the raised q_p [s]")
-      .def_rw("edge_min", &AobParams::edge_min, "least command change in one cycle that is an edge [N] (NaN: 3 sqrt(R))");
+      .def_rw("edge_min", &AobParams::edge_min, "command change in one cycle that raises q_p in full [N] (NaN: 3 sqrt(R_init)); smaller in proportion");
 
   nb::class_<Aob, ForceController>(
       m, "Aob",

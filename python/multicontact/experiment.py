@@ -136,7 +136,9 @@ class Experiment:
                     elif c.variance_estimate == "readings":
                         kw["variance"] = "readings"
                     if c.observer_edge_q is not None:  # command-aware q_p (aob.md sec. 11)
-                        kw.update(q_p_edge=c.observer_edge_q, edge_time=c.observer_edge_time)
+                        kw["q_p_edge"] = c.observer_edge_q
+                        if c.observer_edge_time is not None:
+                            kw["edge_time"] = c.observer_edge_time
                     if c.stiffness_estimation:
                         kw["stiffness_estimation"] = (True if c.stiffness_range is None else
                                                       {"k_min": c.stiffness_range[0], "k_max": c.stiffness_range[1]})

@@ -278,8 +278,8 @@ CONTACT = _keys(
         "design for", positive=True),
     Key("observer_edge_q", "number", None, "", "AOB: command-aware process noise, the active-state weight q_p "
         "right after a command edge, decaying back to Q's with observer_edge_time (aob.md section 11)", nonneg=True),
-    Key("observer_edge_time", "number", 0.2, "s", "observer_edge_q: decay time constant of the raised q_p",
-        positive=True),
+    Key("observer_edge_time", "number", None, "s", "observer_edge_q: decay time constant of the raised q_p "
+        "(none: the AOB's, 0.2 s), at least timing.control_dt", positive=True),
     Key("stiffness_estimation", "bool", False, doc="AOB: estimate the environment's stiffness on line and "
         "re-design the gains as it changes (aob.md section 10)"),
     Key("stiffness_range", "vector", None, "N/m", "stiffness_estimation: [k_min, k_max] (default: the "
@@ -799,6 +799,12 @@ def _check_cross(sc: Scenario) -> None:
                     raise ScenarioError(f, f"{key}.{k}", "only with observer_design = \"noise_aware\"")
         if c.observer_edge_q is not None and c.controller != "aob":
             raise ScenarioError(f, f"{key}.observer_edge_q", f"only with controller = \"aob\" (got {c.controller!r})")
+        if c.observer_edge_time is not None:
+            if c.observer_edge_q is None:
+                raise ScenarioError(f, f"{key}.observer_edge_time", "only with observer_edge_q")
+            if c.observer_edge_time < sc.timing.control_dt:
+                raise ScenarioError(f, f"{key}.observer_edge_time", f"must be at least timing.control_dt "
+                                    f"({c.observer_edge_time:g} < {sc.timing.control_dt:g} s)")
         if c.stiffness_range is not None:
             if not c.stiffness_estimation:
                 raise ScenarioError(f, f"{key}.stiffness_range", "only with stiffness_estimation = true")

@@ -163,7 +163,7 @@ void Aob::build() {
   if (!std::isfinite(p_.edge_time) || p_.edge_time < p_.h)
     bad("edge_time must be finite and >= h (got " + num(p_.edge_time) + ", h = " + num(p_.h) + ")");
   if (!std::isnan(p_.edge_min) && !(std::isfinite(p_.edge_min) && p_.edge_min >= 0.0))
-    bad("edge_min must be finite and >= 0 (NaN: 3 sqrt(R); got " + num(p_.edge_min) + ")");
+    bad("edge_min must be finite and >= 0 (NaN: 3 sqrt(R_init); got " + num(p_.edge_min) + ")");
   edge_decay_ = std::exp(-p_.h / p_.edge_time);
 
   // Nominal closed loop must be stable.
@@ -400,9 +400,15 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
   // command-aware process noise (aob.md sec. 11): q_p raised at a command edge, decaying
   // back to Q[3]; it enters through the Riccati step below, so the gain changes smoothly
   if (!std::isnan(p_.q_p_edge)) {
+    // w follows the command's change in this cycle, in proportion below edge_min (continuous in the
+    // command: no step size where the raise switches on); edge_min's default is the designed noise,
+    // 3 sqrt(R_init), not the on-line R: roughness inflates R while sliding, and a commanded step is
+    // no smaller a transient for it (with 3 sqrt(R) 4.1's 5 N steps on a sliding tip never counted)
     const double fd = std::isfinite(f_desired) ? f_desired : fd_prev_;
-    const double emin = std::isnan(p_.edge_min) ? 3.0 * std::sqrt(R_) : p_.edge_min;
-    edge_w_ = (have_fd_ && std::abs(fd - fd_prev_) > emin) ? 1.0 : edge_w_ * edge_decay_;
+    const double emin = std::isnan(p_.edge_min) ? 3.0 * std::sqrt(p_.R_init) : p_.edge_min;
+    const double step = have_fd_ ? std::abs(fd - fd_prev_) : 0.0;
+    const double w_in = emin > 0.0 ? std::min(1.0, step / emin) : (step > 0.0 ? 1.0 : 0.0);
+    edge_w_ = std::max(edge_w_ * edge_decay_, w_in);
     fd_prev_ = fd;
     have_fd_ = true;
     Qm_(3, 3) = p_.Q(3) + (p_.q_p_edge - p_.Q(3)) * edge_w_;

@@ -99,10 +99,12 @@ struct AobParams {
   /// The active-state weight right after a command edge (NaN: off), >= 0: the controller
   /// knows when its command changes, so the observer can be fast for the transient (a large
   /// q_p rejects the friction that the step meets) and quiet for the hold (Q[3], the ripple).
-  /// q_p = Q[3] + (q_p_edge - Q[3]) w, w = 1 at an edge, decaying as exp(-t / edge_time).
+  /// q_p = Q[3] + (q_p_edge - Q[3]) w, w = min(1, |change of f_desired in the cycle| / edge_min)
+  /// when that is larger than the decaying w, else w decays as exp(-t / edge_time).
   double q_p_edge = std::numeric_limits<double>::quiet_NaN();
   double edge_time = 0.2;  ///< decay time constant of the raised q_p [s], >= h
-  /// The least change of f_desired in one cycle that is an edge [N] (NaN: 3 sqrt(R)), >= 0.
+  /// The change of f_desired in one cycle that raises q_p in full [N] (NaN: 3 sqrt(R_init), the
+  /// designed noise; not the on-line R, which roughness inflates), >= 0; smaller changes in proportion.
   double edge_min = std::numeric_limits<double>::quiet_NaN();
 };
 
