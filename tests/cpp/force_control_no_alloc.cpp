@@ -57,7 +57,7 @@ int main() {
   for (int i = 0; i < 3; ++i) {
     ForceController& c = *ctrls[i];
     double f = 10.0, v = 0.0, checksum = 0.0;
-    long faults = 0;
+    long faults = 0, raised = 0;
     g_allocs = 0;
     g_counting = true;
     try {
@@ -72,6 +72,7 @@ int main() {
         if (k % 777 == 0) c.setAppliedCommand(std::nan(""));
         if (i == 2 && k % 1000 == 650) v = std::nan("");  // a broken velocity reading
         faults += c.sensorFaults() != 0;
+        if (i == 0 && k % 700 == 0 && k > 0) raised += aob.activeWeight() > pa.Q(3);  // the edge raised q_p
         checksum += u + c.forceEstimate();
         if (!std::isfinite(v)) v = 0.0;
         v += 0.002 * u;                // a crude plant, only to move the inputs
@@ -88,6 +89,10 @@ int main() {
     std::printf("%-55s 5000 cycles  %ld faulty readings  %ld heap allocations  (checksum %s)\n", names[i], faults,
                 g_allocs.load(), std::isfinite(checksum) ? "finite" : "NOT FINITE");
     if (g_allocs.load() != 0 || faults == 0 || !std::isfinite(checksum)) ++failures;
+    if (i == 0 && raised == 0) {
+      std::printf("the command-aware raise was not exercised\n");
+      ++failures;
+    }
   }
   const AobCounts& n = aob.counts();
   std::printf("AOB counts since the last reset: dropout %ld rejected %ld accepted %ld stuck %ld recovering %ld velocity_limited %ld\n",
