@@ -75,3 +75,6 @@ def test_estimates_match_the_simulators_stiffness(run):
         assert fc.model_stiffness == pytest.approx(k_true, rel=0.10), (name, fc.model_stiffness, k_true)
         assert fc.counts["fallbacks"] == 0, name
         assert math.isfinite(fc.stiffness_estimate)
+        # the log shows the design in use cycle by cycle: the nominal model first, the controller's at the end
+        ks = L["design_stiffness"][:, i]
+        assert ks[0] == ex.sc.contacts[i].model_stiffness and ks[-1] == fc.model_stiffness, (name, ks[0], ks[-1])

@@ -66,7 +66,7 @@ const std::vector<std::string>& ClosedLoop::logNames() {
       "task_actual", "task_error", "support_normal_force", "support_friction", "support_cop", "support_pos",
       "support_z", "support_wrench_true", "com", "q_input", "qd_input", "tau_applied", "t_servo", "fault_active",
       "f_measured_clean", "f_tangential", "f_tangential_true", "contact_phase", "f_desired_applied",
-      "torque_scaling"};
+      "torque_scaling", "design_stiffness"};
   return names;
 }
 
@@ -88,7 +88,8 @@ int ClosedLoop::logColumns(const std::string& name) const {
   if (name == "support_wrench_true") return 6 * ns;
   if (name == "com" || name == "torque_scaling") return 3;
   for (const char* n : {"f_desired", "f_measured", "f_true", "f_hat", "R", "active_state", "slip_speed",
-                        "sensing_variance", "ncontacts", "f_measured_clean", "contact_phase", "f_desired_applied"})
+                        "sensing_variance", "ncontacts", "f_measured_clean", "contact_phase", "f_desired_applied",
+                        "design_stiffness"})
     if (name == n) return m_;
   throw std::invalid_argument("ClosedLoop: no log named '" + name + "'");
 }
@@ -100,7 +101,7 @@ ClosedLoop::Log* ClosedLoop::logByName(const std::string& n) {
                 &support_friction_, &support_cop_, &support_pos_, &support_z_,
                 &support_wrench_true_, &com_, &q_input_, &qd_input_, &tau_applied_, &t_servo_, &fault_active_,
                 &f_measured_clean_, &f_tangential_, &f_tangential_true_, &contact_phase_, &f_desired_applied_,
-                &torque_scaling_};
+                &torque_scaling_, &design_stiffness_};
   const auto& names = logNames();
   for (size_t i = 0; i < names.size(); ++i)
     if (names[i] == n) return all[i];
@@ -472,9 +473,9 @@ bool ClosedLoop::cycle(long k, Outcome& out) {
       }
     }
   }
-  double *lr = R_.row(k), *las = active_state_.row(k);
-  for (int i = 0; i < m_; ++i)
-    if (aob_[i]) lr[i] = aob_[i]->R(), las[i] = aob_[i]->activeState();
+  double *lr = R_.row(k), *las = active_state_.row(k), *lks = design_stiffness_.row(k);
+  for (int i = 0; i < m_; ++i)  // k_s of the AOB's design in use: a re-design or fallback shows here
+    if (aob_[i]) lr[i] = aob_[i]->R(), las[i] = aob_[i]->activeState(), lks[i] = aob_[i]->modelStiffness();
   // jitter: this period runs from instant k to instant k + 1, each moved by whole physics steps
   plant_.step(tau, jitter_.empty() ? -1 : plant_.substeps() + (k + 1 < n_ ? jitter_[k + 1] : 0) - jitter_[k]);
   {

@@ -171,7 +171,7 @@ class ClosedLoop {
   std::vector<int> jitter_;
   std::vector<std::pair<long, long>> windows_;
   Log q_input_, qd_input_, tau_applied_, t_servo_, fault_active_, f_measured_clean_, f_tangential_,
-      f_tangential_true_, contact_phase_, f_desired_applied_, torque_scaling_;
+      f_tangential_true_, contact_phase_, f_desired_applied_, torque_scaling_, design_stiffness_;
 };
 
 /// Controller::update alone on logged inputs (n rows of q, qd: nq; f_measured, f_desired:

@@ -307,7 +307,8 @@ class Experiment:
             task_error=(K,), moving=(), status=(), ncontacts=(m,), slip_speed=(m,), sensing_variance=(m,),
             surface_pos=(m, 3), contact_point_link=(m, 3), q_input=(nq,), qd_input=(nv,), tau_applied=(na,),
             t_servo=(), fault_active=(len(self.faults.names),), f_measured_clean=(m,), f_tangential=(m, 3),
-            f_tangential_true=(m, 3), contact_phase=(m,), f_desired_applied=(m,), torque_scaling=(3,)).items()}
+            f_tangential_true=(m, 3), contact_phase=(m,), f_desired_applied=(m,), torque_scaling=(3,),
+            design_stiffness=(m,)).items()}
         mj_m = plant.model
         # commands sampled for the whole run (exactly the values of Command.__call__ at t = k H)
         tt = np.arange(N) * H

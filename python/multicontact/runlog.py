@@ -42,6 +42,9 @@ LOG_KEYS = (
      "state; PI: the measurement)"),
     ("R", "(N, m)", "N^2", "the AOB's on-line (or fixed) measurement-variance estimate; 0 without one"),
     ("active_state", "(N, m)", "m/s^2", "the AOB's active state (estimated input disturbance); 0 without one"),
+    ("design_stiffness", "(N, m)", "N/m", "the environment stiffness k_s of the AOB's design in use (the "
+     "contact's model_stiffness until on-line stiffness estimation re-designs it or falls back to it); 0 without "
+     "an AOB"),
     ("contact_point", "(N, m, 3)", "m", "estimated contact point, world frame"),
     ("normal", "(N, m, 3)", "", "estimated contact normal (unit, world, robot -> object)"),
     ("contact_point_link", "(N, m, 3)", "m", "estimated contact point in its robot link's frame"),
