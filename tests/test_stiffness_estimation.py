@@ -165,19 +165,26 @@ def test_nominal_model_while_the_data_do_not_fit_the_spring(design):
     c = make_aob(design, R_init=NOISE, stiffness_estimation=True)
     c.reset(10.0)
     rng = np.random.default_rng(0)
-    s, ks = 0.0, []
+    s, ks, u = 0.0, [], []
     for k in range(2500):
         t = k * H
         v = 0.01 * math.cos(2 * math.pi * t)
         s += v * H
         extra = 8.0 * math.sin(2 * math.pi * 3 * t) if 1000 <= k < 1500 else 0.0
-        c.update(2 * KS * s + 10.0 + extra + rng.normal(0.0, math.sqrt(NOISE)), 10.0, v)
+        u.append(c.update(2 * KS * s + 10.0 + extra + rng.normal(0.0, math.sqrt(NOISE)), 10.0, v))
         ks.append(c.model_stiffness)
     ks = np.array(ks)
     assert ks[999] == pytest.approx(2 * KS, rel=0.1)
     assert np.all(ks[1025:1500] == KS)
     assert c.counts["fallbacks"] == 1
     assert ks[-1] == pytest.approx(2 * KS, rel=0.1) and c.stiffness_residual < 2.0
+    # the fallback changes the gains (2x -> nominal), not the command's continuity: the command's change
+    # in the switching cycle is within the noise's own cycle-to-cycle changes around it (measured 1.6
+    # against a p99 of 3.9)
+    (k_sw,) = np.where((ks[1:] == KS) & (ks[:-1] != KS) & (np.arange(1, ks.size) >= 1000))[0] + 1
+    du = np.abs(np.diff(np.asarray(u, float)))
+    around = np.r_[du[k_sw - 200:k_sw - 2], du[k_sw + 1:k_sw + 200]]
+    assert du[k_sw - 1] <= np.percentile(around, 99), (du[k_sw - 1], np.percentile(around, 99))
 
 
 @pytest.mark.parametrize("surface_speed", [2e-3, 5e-3, 1e-2])
