@@ -108,3 +108,17 @@ def test_a_life_cycle_events_window_ends_at_the_next_event():
     assert _window_end(L, 100, n, H) == 300
     assert _window_end(L, 340, n, H) == 340 + 250  # the touch's own loaded step does not cut it
     assert _window_end(L, 900, n, H) == n
+
+
+def test_paired_and_excess_force_readings_on_synthetic_logs():
+    # metrics.paired_force_difference / excess_force_error (the fault campaign's recovery readings): two
+    # contacts, the run 1.5 N below its command on contact 0 where the fault-free run is 1.0 N above it
+    from multicontact.metrics import excess_force_error, paired_force_difference
+    t = np.arange(0, 3.0, 0.002)
+    fd = np.tile([10.0, 5.0], (t.size, 1))
+    run = {"t": t, "f_desired": fd, "f_true": fd + [-1.5, 0.2]}
+    ref = {"t": t, "f_desired": fd, "f_true": fd + [1.0, 0.0]}
+    assert paired_force_difference(run, ref, 2.0, 0.25) == pytest.approx(2.5)
+    assert excess_force_error(run, ref, 2.0, 0.25) == pytest.approx(0.5)  # |-1.5| - |1.0|
+    assert np.isnan(paired_force_difference(run, ref, 2.9, 0.25))  # the logs end inside the window
+    assert np.isnan(excess_force_error({**run, "t": t * 0.9}, ref, 2.5, 0.25))

@@ -472,18 +472,21 @@ def window_force_error(L: dict, t_mid: float, half: float = RECOVERY_WINDOW / 2)
     return float(np.max(np.abs(e.mean(axis=0))))
 
 
+def _window_mean(X: dict, f: np.ndarray, t_mid: float, half: float):
+    """Per contact, the mean of ``f`` (rows of log X) over [t_mid - half, t_mid + half); None if the log
+    does not reach the window's end."""
+    t = np.asarray(X["t"])
+    if t[-1] < t_mid + half - 1e-9:
+        return None
+    return f[(t >= t_mid - half) & (t < t_mid + half)].mean(axis=0)
+
+
 def paired_force_difference(L: dict, ref: dict, t_mid: float, half: float = RECOVERY_WINDOW / 2) -> float:
     """The largest |mean(f_true - f_true of ``ref``)| over the contacts in [t_mid - half, t_mid + half]:
     per contact, the run against the same case without its faults (same commands, same seeds); NaN if
     either log does not reach the window."""
-    out = []
-    for X in (L, ref):
-        t = np.asarray(X["t"])
-        if t[-1] < t_mid + half - 1e-9:
-            return float("nan")
-        sel = (t >= t_mid - half) & (t < t_mid + half)
-        out.append(np.asarray(X["f_true"])[sel].mean(axis=0))
-    return float(np.max(np.abs(out[0] - out[1])))
+    a, b = (_window_mean(X, np.asarray(X["f_true"]), t_mid, half) for X in (L, ref))
+    return float("nan") if a is None or b is None else float(np.max(np.abs(a - b)))
 
 
 def excess_force_error(L: dict, ref: dict, t_mid: float, half: float = RECOVERY_WINDOW / 2) -> float:
@@ -492,14 +495,8 @@ def excess_force_error(L: dict, ref: dict, t_mid: float, half: float = RECOVERY_
     without the faults (< 0: closer). The PUMA's joint stiction leaves a fault-free contact up to 1.3 N off
     its command (4.2 static, compressed squares), and a fault can leave it stuck elsewhere, nearer the
     command: the paired difference counts that as harm, this does not. NaN if either log does not reach it."""
-    out = []
-    for X in (L, ref):
-        t = np.asarray(X["t"])
-        if t[-1] < t_mid + half - 1e-9:
-            return float("nan")
-        sel = (t >= t_mid - half) & (t < t_mid + half)
-        out.append(np.abs((np.asarray(X["f_true"])[sel] - np.asarray(X["f_desired"])[sel]).mean(axis=0)))
-    return float(np.max(out[0] - out[1]))
+    a, b = (_window_mean(X, np.asarray(X["f_true"]) - np.asarray(X["f_desired"]), t_mid, half) for X in (L, ref))
+    return float("nan") if a is None or b is None else float(np.max(np.abs(a) - np.abs(b)))
 
 
 def fault_end(sc) -> float | None:
