@@ -107,8 +107,9 @@ def test_one_switch_for_every_contacts_force_controller():
 
 def test_command_aware_fraction_is_raised_at_a_force_step_and_decays():
     """edge_fraction (the coupling, aob.md sec. 11): moving, the compensation is s times the identified
-    law; s = fraction until a contact's force command steps by more than edge_min, edge_fraction in that
-    cycle, then back to fraction as exp(-t / edge_time). A change below edge_min is no step."""
+    law; s = fraction until a contact's force command steps, edge_fraction in that cycle (a step of
+    edge_min or more; a smaller one in proportion: 0.5 N raises it half-way), then back to fraction as
+    exp(-t / edge_time)."""
     from multicontact._core import PiForceController
     f = _core.JointFrictionModel(coulomb=FC, viscous=B, fraction=0.8, edge_fraction=1.0, edge_time=0.02,
                                  edge_min=1.0, h=0.002)
@@ -122,5 +123,5 @@ def test_command_aware_fraction_is_raised_at_a_force_step_and_decays():
         c.update(Q0, v, np.array([5.0]), np.array([fd]))
         s.append(np.linalg.lstsq(friction[:, None], c.friction_torque, rcond=None)[0][0])
     d = np.exp(-0.002 / 0.02)
-    np.testing.assert_allclose(s, [0.8, 0.8, 0.8, 1.0, 0.8 + 0.2 * d, 0.8 + 0.2 * d ** 2, 0.8 + 0.2 * d ** 3],
-                               rtol=1e-9)
+    np.testing.assert_allclose(s, [0.8, 0.8, 0.8 + 0.2 * 0.5, 1.0, 0.8 + 0.2 * d, 0.8 + 0.2 * d ** 2,
+                                   0.8 + 0.2 * d ** 3], rtol=1e-9)

@@ -441,12 +441,14 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
       jointFrictionTorque(model.joint_friction, d.friction_v, d.friction_a, d.tau_friction);
       const JointFrictionModel& jf = model.joint_friction;
       if (!std::isnan(jf.edge_fraction)) {  // command-aware: s raised after a force command's step
-        bool edge = false;
+        // as the AOB's command-aware q_p: raised in full by a step of edge_min in any row, in
+        // proportion by a smaller one (continuous in the command), else decaying
+        double step = 0.0;
         if (d.friction_fd_rows == m)
-          for (int i = 0; i < m; ++i) edge = edge || std::abs(d.f_desired(i) - d.friction_fd_prev(i)) > jf.edge_min;
+          for (int i = 0; i < m; ++i) step = std::max(step, std::abs(d.f_desired(i) - d.friction_fd_prev(i)));
         d.friction_fd_prev.head(m) = d.f_desired.head(m);
         d.friction_fd_rows = m;
-        d.friction_edge_w = edge ? 1.0 : d.friction_edge_w * std::exp(-jf.h / jf.edge_time);
+        d.friction_edge_w = std::max(d.friction_edge_w * std::exp(-jf.h / jf.edge_time), std::min(1.0, step / jf.edge_min));
         d.tau_friction *= (jf.fraction + (jf.edge_fraction - jf.fraction) * d.friction_edge_w) / jf.fraction;
       }
       d.tau += d.tau_friction;

@@ -27,12 +27,13 @@ struct JointFrictionModel {
   double a_s = 0.05;         ///< acceleration scale of the at-rest direction [rad/s^2], > 0
   double fraction = 0.8;     ///< s: compensated fraction, in [0, 1]
   // Command-aware compensation (off by default): s is raised to edge_fraction in the cycle in which a
-  // contact's force command steps by more than edge_min and decays back as exp(-t / edge_time). The
+  // contact's force command steps by edge_min or more (in proportion by a smaller step: continuous in
+  // the command) and decays back as exp(-t / edge_time). The
   // step moves the joints, and the friction s < 1 leaves is a disturbance on every OTHER contact
   // (the coupling, aob.md sec. 11); the hold keeps s, whose under-compensation keeps it quiet.
   double edge_fraction = std::numeric_limits<double>::quiet_NaN();  ///< NaN: off; in [fraction, 1]
   double edge_time = 0.2;    ///< decay time constant [s], >= h
-  double edge_min = 1.0;     ///< least change of a force command in one cycle that is an edge [N], > 0
+  double edge_min = 1.0;     ///< a force command's change in one cycle that raises s in full [N], > 0
   double h = 0.002;          ///< servo period [s], > 0
 };
 
