@@ -468,3 +468,19 @@ def test_the_counterfactual_removes_the_cause_of_each_kind_of_event():
     assert cf.faults == late.faults and [c.approach_at for c in cf.contacts if c.name == "table"] == [
         late.duration + 1.0]
     assert counterfactual_scenario(sc, "loss", "board", away.t_start - 0.1) is None  # no fault had started
+
+
+def test_lose_contact_without_noise():
+    # the README's lose_contact figures without sensor noise (every sensor's noise_variance 0): lost in the cycle
+    # the true force fell, the table moved 0.21 N at the loss (paired; 0.23 N unpaired) and 0.10 N at the
+    # re-contact (paired; 0.01 N unpaired): the noise, not the events, makes most of the noisy figures
+    from multicontact.counterfactual import paired_lifecycle_metrics
+    data = _data()
+    for s in data["sensors"].values():
+        s["noise_variance"] = 0.0
+    sc = parse_scenario(data)
+    life = paired_lifecycle_metrics(sc)["lifecycle"]["board"]
+    (loss,), (_, re) = life["losses"], life["detections"]
+    assert loss["delay_periods"] == 0 and loss["remade"]
+    assert loss["others_paired"]["table"] <= 0.3 and loss["others"]["table"] <= 0.3
+    assert re["others_paired"]["table"] <= 0.15 and re["others"]["table"] <= 0.05
