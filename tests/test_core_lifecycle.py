@@ -516,6 +516,23 @@ def test_a_recontact_after_a_loss_ramps_its_command_in():
         if ph == Ph.FREE:
             break
     assert ph == Ph.FREE
+    # a release during the ramp keeps the share reached (the release ramps f_d down from there): no step in f^*
+    ctl = controller(recontact_ramp_time=0.2)
+    for level in [8.0] * 201 + [0.0] * 11:
+        if level == 8.0 and ctl.contact_phase("tip") == Ph.FREE:
+            ctl.approach("tip", 0.02)
+        ctl.update(q, v, np.array([level + 0.05 * rng.standard_normal()]), fd)
+    assert ctl.contact_phase("tip") == Ph.LOST
+    ctl.approach("tip", 0.02)
+    f = []
+    for k in range(40):  # touch, 24 cycles loaded (share 0.12), released
+        if k == 25:
+            ctl.release("tip")
+        ctl.update(q, v, np.array([8.0 + 0.05 * rng.standard_normal()]), fd)
+        f.append((ctl.contact_phase("tip"), abs(ctl.f_star[0])))
+    k_rel = next(k for k, (ph, _) in enumerate(f) if ph == Ph.RELEASING)
+    assert f[k_rel - 1][0] == Ph.LOADED and 0 < f[k_rel - 1][1]
+    assert f[k_rel][1] <= 1.5 * f[k_rel - 1][1], f[k_rel - 3:k_rel + 3]  # 3x with the share reset to 1 (measured)
     # a touch after a release is a first touch again, whatever the loss before it: f^* is applied in full
     on2 = controller(recontact_ramp_time=0.2)
     on.approach("tip", 0.02), on2.approach("tip", 0.02)

@@ -158,6 +158,12 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
   }
   s.y_prev = y;
   s.y_prev_valid = y_ok;
+  // the re-contact's ramp-in of f^* (commandAuthority): 0 in the touching cycle, t / T while loaded,
+  // held through a release (a step back to 1 there would jump the command by (1 - share) f^*)
+  if (!s.after_loss || !(p.recontact_ramp_time > 0)) s.authority = 1.0;
+  else if (s.phase == ContactPhase::Touching) s.authority = 0.0;
+  else if (s.phase == ContactPhase::Loaded) s.authority = std::min(s.t / p.recontact_ramp_time, 1.0);
+  else if (s.phase != ContactPhase::Releasing) s.authority = 1.0;
   return ev;
 }
 
@@ -170,8 +176,8 @@ double guardedAcceleration(const ContactLifecycle& p, const LifecycleState& s, d
 
 double commandAuthority(const ContactLifecycle& p, const LifecycleState& s) {
   if (!s.after_loss || !(p.recontact_ramp_time > 0)) return 1.0;
-  if (s.phase == ContactPhase::Touching) return 0.0;
-  if (s.phase == ContactPhase::Loaded) return std::min(s.t / p.recontact_ramp_time, 1.0);
+  if (s.phase == ContactPhase::Touching || s.phase == ContactPhase::Loaded || s.phase == ContactPhase::Releasing)
+    return s.authority;  // lifecycleStep's, this cycle
   return 1.0;
 }
 

@@ -131,6 +131,7 @@ struct LifecycleState {
   double y_prev = 0.0;   ///< previous reading (NaN: none)
   bool y_prev_valid = false;
   bool after_loss = false;  ///< lost since the last release / free approach: the next touch is a re-contact
+  double authority = 1.0;   ///< commandAuthority's share this cycle (held through a release)
 };
 
 /// Events of one lifecycleStep.
@@ -159,7 +160,8 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
 double guardedAcceleration(const ContactLifecycle& p, const LifecycleState& s, double v_n);
 
 /// The share of its force-control command f^* a row in the contact space applies this cycle: < 1
-/// only while a re-contact after a loss ramps in (recontact_ramp_time), else 1. In [0, 1].
+/// only while a re-contact after a loss ramps in (recontact_ramp_time), else 1; a release during the
+/// ramp keeps the share it had (the release ramps f_d down from there: no step in f^*). In [0, 1].
 double commandAuthority(const ContactLifecycle& p, const LifecycleState& s);
 
 }  // namespace multicontact
