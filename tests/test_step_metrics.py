@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from multicontact.metrics import MAX_BAND_FRAC, SMOOTH_SAMPLES, smooth, step_metrics
+from multicontact.metrics import FOLLOW_FRAC, MAX_BAND_FRAC, SMOOTH_SAMPLES, smooth, step_metrics
 
 H = 0.002
 N0, N1 = 500, 1000  # pre-step samples, step segment samples (1 s, 2 s)
@@ -73,6 +73,18 @@ def test_steady_state_error_settles_to_final_but_not_to_the_command():
     s = step_metrics(t, fd, f, N0, N0 + N1, N0 - 150)
     assert s["ss_error_true"] == pytest.approx(-0.5, abs=1e-6)
     assert s["settling_time"] is not None and s["settling_time_command"] is None
+
+
+def test_a_force_that_does_not_follow_the_step_is_not_settled():
+    # held by stiction: the force stays near 5 N while the command steps to 15 N; it is "inside a band
+    # around its own final value" from the first sample, which is no step response
+    t, fd, f = _log(final_offset=-9.0)  # moves 1 N of the 10 N step
+    s = step_metrics(t, fd, f, N0, N0 + N1, N0 - 150)
+    assert not s["followed"] and s["settling_time"] is None and s["settling_time_command"] is None
+    # half the step (just above FOLLOW_FRAC): followed, and it settles toward its final value
+    t, fd, f = _log(final_offset=-10.0 * (1 - FOLLOW_FRAC) + 0.1)
+    s = step_metrics(t, fd, f, N0, N0 + N1, N0 - 150)
+    assert s["followed"] and s["settling_time"] is not None and s["settling_time_command"] is None
 
 
 def test_overshoot_is_measured_against_the_final_value():

@@ -11,8 +11,10 @@ next command edge of any contact):
                  steady state of the previous level, PRE_STEP_WINDOW before the edge, cut at
                  the previous command edge of any contact).  ``band_pct`` = band / |step| in %.
                  If the band needed exceeds MAX_BAND_FRAC (5 %) of the step, or f has not
-                 entered the band by the next edge, the step is NOT SETTLED: settling_time is
-                 None (left out of medians, counted in ``unsettled``).
+                 entered the band by the next edge, or f_final has not moved by half the step from
+                 the pre-step mean (``followed`` False: a force held by stiction is "inside a band
+                 around its own final value" at once, which is no step response), the step is NOT
+                 SETTLED: settling_time is None (left out of medians, counted in ``unsettled``).
   settling_time_command  the same with the band around the COMMANDED force f_d instead of
                  f_final (the paper's "reached the commanded force"): a step with a steady-state
                  error beyond the band never settles by this measure.
@@ -60,6 +62,7 @@ def step_edges(t, fd, tol=1e-9):
 SMOOTH_SAMPLES = 25
 PRE_STEP_WINDOW = 0.3  # [s] ripple estimate before the edge (steady state of the previous level)
 MAX_BAND_FRAC = 0.05  # a band above 5 % of the step: "not settled"
+FOLLOW_FRAC = 0.5  # a step whose final force moved less than half of it from the pre-step mean: "not settled"
 COUPLING_WINDOW = 0.5  # [s]
 BASELINE_WINDOW = 0.2  # [s]
 EXCLUDE_AFTER_EDGE = 0.7  # [s] left out of the force RMS error while moving
@@ -141,11 +144,13 @@ def step_metrics(t, fd, fs, i0, i1, p0, band_frac=0.02, max_band_frac=MAX_BAND_F
     ripple = float(np.std(pre)) if len(pre) > 1 else 0.0
     band = max(band_frac * abs(step), 3.0 * ripple)
     final = float(np.mean(tail))  # settling towards the final value (ss error reported separately)
-    ts = _settling(t, seg, i0, final, band, max_band_frac * abs(step))
+    pre_mean = float(np.mean(pre)) if len(pre) else float(fs[max(i0 - 1, 0)])
+    followed = bool((final - pre_mean) * np.sign(step) >= FOLLOW_FRAC * abs(step))
+    ts = _settling(t, seg, i0, final, band, max_band_frac * abs(step)) if followed else None
     ts_cmd = _settling(t, seg, i0, f1, band, max_band_frac * abs(step))
     over = (np.max((seg - final) * np.sign(step))) / abs(step) * 100.0
     return {"t": float(t[i0]), "from": float(f0), "to": float(f1), "settling_time": ts,
-            "settling_time_command": ts_cmd, "band": band,
+            "settling_time_command": ts_cmd, "band": band, "followed": followed,
             "band_pct": 100.0 * band / abs(step), "ripple_std_pre": ripple,
             "overshoot_pct": float(max(0.0, over)), "ss_error_true": float(np.mean(tail - f1))}
 
