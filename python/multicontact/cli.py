@@ -117,6 +117,10 @@ def summary_markdown(results: dict) -> str:
              "surface's own motion removed) after 0.5 s: max = largest distance from the point at 0.5 s, path = "
              "path length of its 50 ms smoothed track; % of samples = slip speed >= sliding_speed_ref; on link: largest travel of the contact point in the link's frame "
              "(the forearm: along the link).", ""]
+    from multicontact.summary import paper_table
+    table = paper_table(results)
+    if table:  # the README's condensed table, the same text
+        lines += ["## The paper's experiments, one row per contact", "", table]
     for name, met in results.items():
         lines += [f"## {name}", "", met["scenario"]["description"], "",
                   f"| contact | step | {SETTLING_LABEL} [s] (design) | band [% of step] | overshoot [%] | "

@@ -80,6 +80,46 @@ def run_summary(met: dict, log: dict, sc) -> tuple[list[str], list[str], list[st
     return lines, warn, fail
 
 
+#: the paper's experiments as the README's condensed table names them
+PAPER_EXPERIMENTS = {"paper_4_1": "4.1", "paper_4_2_static": "4.2 static", "paper_4_2_moving": "4.2 moving"}
+
+
+def _range(v: list, spec: str, median: bool) -> str:
+    """'m (lo-hi)' (median) or 'lo-hi'; one value or all equal: that value; none: '-'."""
+    if not v:
+        return "-"
+    lo, hi = format(min(v), spec), format(max(v), spec)
+    span = lo if lo == hi else f"{lo}-{hi}"
+    if not median:
+        return span
+    m = format(float(np.median(v)), spec)
+    return m if lo == hi else f"{m} ({span})"
+
+
+def paper_table(results: dict) -> str:
+    """The README's condensed table of the paper's experiments (one row per contact), from the
+    metrics of `reproduce`'s runs: the same text in results/summary.md and in the README (a test
+    holds the README to it)."""
+    rows = ["| experiment | contact | settling (2 % or 3 sigma of the pre-step ripple, <= 5 %) [s], median (range) | "
+            "not settled | band [% of step] | overshoot [%], median (range) | max steady-state error [N] | "
+            "max coupling peak on the others [N] | contact loss | R not sliding / sliding [N^2] |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, label in PAPER_EXPERIMENTS.items():
+        if name not in results:
+            continue
+        for c, cm in results[name]["contacts"].items():
+            st = cm["steps"]
+            ts = [s["settling_time"] for s in st if s["settling_time"] is not None]
+            ss = max((abs(s["ss_error_true"]) for s in st), default=float("nan"))
+            cp = max((max(s["coupling_peak"].values(), default=0.0) for s in st), default=float("nan"))
+            rows.append(f"| {label} | {c} | {_range(ts, '.2f', True)} | {cm['unsettled']} of {len(st)} | "
+                        f"{_range([s['band_pct'] for s in st], '.0f', False)} | "
+                        f"{_range([s['overshoot_pct'] for s in st], '.0f', True)} | {_f(ss, '.2f')} | "
+                        f"{_f(cp, '.1f')} | {100 * cm['contact_loss_fraction']:.0f} % | "
+                        f"{_f(cm.get('R_not_sliding'), '.2f')} / {_f(cm.get('R_sliding'), '.1f')} |")
+    return "\n".join(rows) + "\n" if len(rows) > 2 else ""
+
+
 def _others(e) -> str:
     """The other contacts' largest change [N]; with the paired reading (the run without the event's
     cause, counterfactual.py) beside it."""
