@@ -1,12 +1,12 @@
 """The fault campaign with issue 10's protections on (campaigns/paper_4_2_static_faults.toml's [set]: the
-controller's torque limits = the report's tau_limit, every contact under its life cycle): four of its
-cases in this process, against the goals of issue 10.
+controller's torque limits = the report's tau_limit, every contact under its life cycle): five of its
+cases in this process (and two without the protections), against the goals of issue 10.
 
 * the retracting table (20 mm for 0.3 s): declared lost within 2 servo periods (4 ms, the goal) of the
   true force falling (the fast loss test; without it 3 periods), held, approached again, made again
   by the returning table, with no false loss in its push or the unloading after it; the force 1 s after the fault ends within 1 N of the
   case without the fault (paired, per contact);
-* the same with the plant's torque clipped at 1.2x the fault-free peaks: the same outcome;
+* the same with the plant's torque clipped at the campaign's limits: the same outcome;
 * frozen readings for 0.2 s: the sensor-fault safe stop is reported (SAFE_STOP);
 * in every case: no divergence, |tau| within the limits, zero cycles with status OK and a torque beyond
   them.  Without the protections (the [set] keys removed), the retracting table commands 213 N m
@@ -70,12 +70,28 @@ def test_case_meets_issue_10s_goals(campaign, case):
     assert slow[0]["delay_periods"] >= loss[0]["delay_periods"] + 1
 
 
-def test_without_the_protections_the_retracting_table_commands_huge_torques(campaign):
+def _without_protections(campaign):
     import copy
     c = copy.deepcopy(campaign)
     for k in ("robot.torque_limits", "contacts.*.lifecycle", "contacts.*.approach_speed", "contacts.*.approach_gain",
               "contacts.*.loss_fraction", "contacts.*.approach_timeout"):
         c.base.pop(k)
+    return c
+
+
+def test_the_limits_do_not_bind_the_fault_free_run_without_protections(campaign):
+    # tau_limit is 1.2x the fault-free peaks of the build that wrote the campaign; today's fault-free run
+    # without the protections stays below it on every joint (0.84-0.99 of it), so the "before" column's
+    # cycles beyond the limits are the faults'
+    c = _without_protections(campaign)
+    run, sc = _run(c, "none")
+    L = Experiment(sc).run().log
+    ratio = np.abs(L["tau"]).max(axis=0) / np.asarray(campaign.report["tau_limit"])
+    assert ratio.max() < 1.0 and ratio.min() > 0.8, ratio
+
+
+def test_without_the_protections_the_retracting_table_commands_huge_torques(campaign):
+    c = _without_protections(campaign)
     run, sc = _run(c, "table_retracts_20mm")
     assert sc.robot.torque_limits == "model" and not any(x.lifecycle for x in sc.contacts)  # the PUMA file: none
     row = run_one(c, run)
