@@ -1,7 +1,7 @@
 // The C++ core on its own: the PUMA560 with two contacts on the tool (the paper's 4.1),
 // an Active Observer per contact, orientation + wrist-x motion in the contact null space,
-// one servo cycle. Built against the installed package by tests/test_cpp_core.py:
-//   find_package(multicontact) ... target_link_libraries(app PRIVATE multicontact::multicontact)
+// one servo cycle. Built against the installed package by tests/test_cpp_core.py with the README's
+// two CMake lines: find_package(multicontact) ... target_link_libraries(app PRIVATE multicontact::multicontact)
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -12,7 +12,13 @@
 using namespace multicontact;
 
 int main(int argc, char** argv) {
-  const std::string models = argc > 1 ? argv[1] : MULTICONTACT_MODELS_DIR;
+  // the robot files ship with the Python package (site-packages/multicontact/models) and in the
+  // source tree (python/multicontact/models); `cmake --install` installs the library alone
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s MODELS_DIR (the folder with puma560.xml)\n", argv[0]);
+    return 2;
+  }
+  const std::string models = argv[1];
   auto robot = RobotModel::fromFile(models + "/puma560.xml");
   Controller ctrl(robot);
   ctrl.addContact("table", ContactType::Point, "link6", Vector3d(0.10, 0, 0.165), Vector3d(0, 0, -1));

@@ -55,5 +55,5 @@ def test_zero_heap_allocations_per_cycle(installed_prefix):
     lines = [l for l in out.splitlines() if "cycles" in l]
     assert len(lines) >= 15 and all(l.rstrip().endswith(" 0 heap allocations") for l in lines)
     # the README's C++ example runs one cycle with full-rank contact and task spaces
-    out = run([str(consumer / "cpp_quickstart")], env=env)
+    out = run([str(consumer / "cpp_quickstart"), str(ROOT / "python" / "multicontact" / "models")], env=env)
     assert out.startswith("status 0, contact rank 2/2") and "task rank 4/4" in out, out

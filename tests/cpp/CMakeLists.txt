@@ -13,4 +13,3 @@ target_compile_definitions(test_no_alloc PRIVATE MULTICONTACT_MODELS_DIR="${MODE
 # the README's C++ example
 add_executable(cpp_quickstart ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/cpp_quickstart.cpp)
 target_link_libraries(cpp_quickstart PRIVATE multicontact::multicontact)
-target_compile_definitions(cpp_quickstart PRIVATE MULTICONTACT_MODELS_DIR="${MODELS_DIR}")
