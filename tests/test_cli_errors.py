@@ -75,3 +75,15 @@ def test_diverged_run_keeps_log_and_figures(tmp_path):
         t_div = float(z["diverged_at"])
         assert 0 < t_div < 2 and 0 < len(z["t"]) and z["t"][-1] < t_div and np.isfinite(z["q"]).all()
     assert {f.name for f in (out / "figures").iterdir()} >= {"forces.png", "motion.png", "variance.png"}
+
+
+def test_friction_id_errors_are_one_line(capsys):
+    from multicontact.friction_id import main as fid_main
+    for args, what in ((["nosuch"], "not found"), (["g1_hands"], "fixed-base"), (["a", "b"], "unrecognized")):
+        capsys.readouterr()
+        try:
+            rc = fid_main(args)
+        except SystemExit as e:  # argparse
+            rc = e.code
+        err = capsys.readouterr().err
+        assert rc == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1 and what in err, (args, err)

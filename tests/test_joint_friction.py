@@ -12,7 +12,7 @@ import pytest
 
 import multicontact as mc
 from multicontact import _core
-from multicontact.friction_id import fit, identify
+from multicontact.friction_id import fit, identify, plant_friction
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +34,10 @@ def test_identified_friction_matches_the_plant(puma_estimate):
     assert (est.samples > 1000).all()
     np.testing.assert_allclose(est.coulomb, Fc, rtol=0.02)
     np.testing.assert_allclose(est.viscous, B, rtol=0.05, atol=0.01)
+    # what `python -m multicontact.friction_id` prints beside the fit is the robot file's (the plant's)
+    fc_plant, b_plant = plant_friction("paper_4_2_static")
+    np.testing.assert_allclose(fc_plant, Fc, rtol=1e-12)
+    np.testing.assert_allclose(b_plant, B, rtol=1e-12)
 
 
 def test_fit_recovers_known_friction_from_synthetic_data():

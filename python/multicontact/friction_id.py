@@ -112,14 +112,36 @@ def identify(scenario, robot=None) -> JointFrictionEstimate:
     return est
 
 
+def plant_friction(scenario) -> tuple[np.ndarray, np.ndarray]:
+    """The plant's joint friction per actuated joint (MuJoCo's frictionloss and damping of the scene,
+    the scenario's scaling applied): what the identification should find, read here only to print it."""
+    from multicontact.scenario import Scenario, load_scenario
+    from multicontact.experiment import build_scene
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    scene = build_scene(sc)
+    dofs = slice(scene.dof0, scene.dof0 + scene.na)
+    return np.array(scene.model.dof_frictionloss[dofs]), np.array(scene.model.dof_damping[dofs])
+
+
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    name = argv[0] if argv else "paper_4_2_static"
-    est = identify(name)
-    print(f"joint friction identified from {name}'s segment ({DURATION:g} s):")
-    print(f"{'joint':>10} {'Fc [N m]':>10} {'B [N m s]':>10} {'rms [N m]':>10} {'samples':>8}")
+    from multicontact._args import Parser
+    from multicontact.scenario import ScenarioError
+    p = Parser(prog="python -m multicontact.friction_id",
+               description="identify a scene's joint friction (its identification segment) and print it beside "
+                           "the plant's (the robot file's frictionloss and damping, which the controller never reads)")
+    p.add_argument("scenario", nargs="?", default="paper_4_2_static", help="shipped name or scenario file")
+    a = p.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        est = identify(a.scenario)
+        fc, b = plant_friction(a.scenario)
+    except (ScenarioError, ValueError) as e:
+        print(f"{p.prog}: error: {e}", file=sys.stderr)
+        return 2
+    print(f"joint friction identified from {a.scenario}'s segment ({DURATION:g} s), beside the plant's:")
+    print(f"{'joint':>10} {'Fc [N m]':>10} {'plant':>10} {'B [N m s]':>10} {'plant':>10} {'rms [N m]':>10} {'samples':>8}")
     for j, n in enumerate(est.joints):
-        print(f"{n:>10} {est.coulomb[j]:10.3f} {est.viscous[j]:10.3f} {est.residual_rms[j]:10.3f} {est.samples[j]:8d}")
+        print(f"{n:>10} {est.coulomb[j]:10.3f} {fc[j]:10.3f} {est.viscous[j]:10.3f} {b[j]:10.3f} "
+              f"{est.residual_rms[j]:10.3f} {est.samples[j]:8d}")
     return 0
 
 
