@@ -20,14 +20,13 @@ def test_quickstart_example():
 
 
 def test_readmes_python_block_runs():
-    """The README's "Using it from Python" block, as written, with the per-cycle inputs it leaves
-    to the user (a PUMA state, the two contacts' readings and commands) defined first."""
+    """The README's "Using it from Python" block runs as written, on its own (a PUMA state, the two
+    contacts' readings and commands in the block)."""
     import numpy as np
     text = (ROOT / "README.md").read_text()
     section = text.split("## Using it from Python", 1)[1]
     block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    env = {"q": np.array([0.1, np.pi / 4, -np.pi + 0.1, 0.3, -np.pi / 4 + 0.4, 0.2]), "qdot": np.zeros(6),
-           "f_measured": np.array([5.0, 5.0]), "f_desired": np.array([10.0, 10.0])}
+    env = {}
     exec(compile(block, "README.md (Using it from Python)", "exec"), env)
     assert env["status"] == 0 and env["tau"].shape == (6,) and np.all(np.isfinite(env["tau"]))
     assert env["ctrl"].Jc.shape == (2, 6)
