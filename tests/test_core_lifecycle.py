@@ -234,6 +234,29 @@ def test_loss_path():
     assert c.contact_phase("tip") == Ph.LOADED and abs(loop.log[-1]["f"] - 10.0) < 0.3
 
 
+@pytest.mark.parametrize("gain", [20.0, 40.0])
+def test_a_lost_contacts_damping_row_brakes_the_link(gain):
+    """Lost, the link kicked along the normal (5 cm/s, the surface gone): the hold row f^* = -k_a v_n
+    brakes it as the decoupled unit-mass system it is, on the true dynamics (Pinocchio's ABA): each
+    servo period's held acceleration -k_a v_n scales v_n by (1 - h k_a), so after 0.1 s the speed is
+    (1 - h k_a)^50 of the kick's (~exp(-0.1 k_a); the loss itself is declared before the link moves:
+    test_loss_path)."""
+    c = controller(approach_gain=gain)
+    loop = Loop(c)
+    c.approach("tip", 0.02)
+    loop.run(1.0)
+    loop.surface = None
+    loop.run(0.02)
+    assert c.contact_phase("tip") == Ph.LOST
+    J = normal_row(loop.q, loop.v)[0]
+    loop.v = loop.v + J / (J @ J) * 0.05  # v_n += 5 cm/s, into where the surface was
+    v0 = normal_row(loop.q, loop.v)[2]
+    loop.run(0.1)
+    ratio = normal_row(loop.q, loop.v)[2] / v0
+    assert ratio == pytest.approx((1 - H * gain) ** 50, rel=0.05), ratio
+    assert c.contact_phase("tip") == Ph.LOST and not c.safe_stop
+
+
 def test_a_failed_hold_enters_the_safe_stop():
     """Lost, and the link keeps moving away (a 60 N pull the damping row cannot stop within
     hold_time): the controller enters the latched safe stop."""
