@@ -494,12 +494,52 @@ def test_an_approach_that_finds_no_surface_times_out_into_the_safe_stop():
     assert not c.safe_stop and c.contact_phase("tip") == Ph.APPROACHING
 
 
+@pytest.mark.parametrize("share", [0.0, 0.5, 1.0])
+def test_a_recontacts_ramp_starts_at_the_share_of_the_approach_speed(share):
+    """A re-contact's ramp starts at v_n / approach speed at the touch (clamped to [0, 1]): a link that
+    still moves at the commanded approach speed hits the surface and needs the row's full braking (the
+    fault campaign's 5 cm/s re-approaches: at share 0 the weaker braking moved their end states), a
+    surface that came back onto a link held at rest gets the ramp from 0 (lose_contact's board). The same
+    readings and state drive a controller without the ramp: f^* = share x its f^* at the touch; at share 1
+    the two stay equal."""
+    on, off = controller(recontact_ramp_time=0.2), controller(recontact_ramp_time=0.0)
+    q, v = Q0.copy(), np.zeros(6)
+    fd = np.array([10.0])
+    rng = np.random.default_rng(5)
+
+    def cycle(level, vel=v):
+        y = np.array([level + 0.05 * rng.standard_normal()])
+        on.update(q, vel, y, fd), off.update(q, vel, y, fd)
+        assert on.contact_phase("tip") == off.contact_phase("tip")
+        fa, fb = on.f_star, off.f_star  # empty while not in the contact space
+        return on.contact_phase("tip"), fa[0] if fa.size else None, fb[0] if fb.size else None
+
+    for c in (on, off):
+        c.approach("tip", 0.02)
+    for level in [8.0] * 201 + [0.0] * 11:
+        cycle(level)
+    assert on.contact_phase("tip") == Ph.LOST
+    for c in (on, off):
+        c.approach("tip", 0.02)
+    J = normal_row(q, v)[0]
+    v_touch = J / (J @ J) * (share * 0.02)  # v_n = share x the approach speed
+    ph, a, b = cycle(8.0, v_touch)
+    assert ph == Ph.TOUCHING and abs(b) > 0
+    assert a == pytest.approx(share * b, abs=1e-12)
+    ph, a, b = cycle(8.0)  # loaded: ramping on from the share (at share 1: no ramp at all, the same law)
+    assert ph == Ph.LOADED
+    if share == 1.0:
+        assert a == b
+    else:
+        assert abs(a) < abs(b)
+
+
 def test_a_recontact_after_a_loss_ramps_its_command_in():
     """recontact_ramp_time (contact_lifecycle.hpp, the re-contact note): after a loss, the re-made row
     applies f^* x min(t / recontact_ramp_time, 1) from the touch, 0 in the touching cycle; the first touch
     and a touch after a release keep f^* in full. The same readings drive a controller with it off."""
-    on, off = controller(recontact_ramp_time=0.2), controller()
-    assert off.contact_lifecycle("tip").recontact_ramp_time == 0.0
+    on, off = controller(), controller(recontact_ramp_time=0.0)
+    assert on.contact_lifecycle("tip").recontact_ramp_time == 0.2  # the default
     q, v = Q0.copy(), np.zeros(6)
     fd = np.array([10.0])
     rng = np.random.default_rng(3)

@@ -208,7 +208,7 @@ def test_what_a_join_or_leave_causes_paired_with_the_run_without_it(make_contact
 
 def _recontact(seed=None, ramp=None, noise=None):
     """lose_contact's re-contact: (its paired event, the log, the touch's cycle); ramp: the board's
-    recontact_ramp_time (None: the scene's), noise: every sensor's variance (None: the scene's)."""
+    recontact_ramp_time (None: the controller's default, 0.2 s), noise: every sensor's variance (None: the scene's)."""
     from multicontact.counterfactual import paired_lifecycle_metrics
     data = _data()
     if seed is not None:
@@ -428,7 +428,7 @@ def test_no_heap_allocation_per_cycle_through_every_phase(tmp_path):
                         {APPROACHING, TOUCHING, LOADED, LOST}), (out, seen)
         if out == "lose_alloc":
             assert (L["torque_scaling"][50:451] < 1).any()
-            # the re-contact after the loss, its command ramping in (the scene's recontact_ramp_time, 0.2 s)
+            # the re-contact after the loss, its command ramping in (recontact_ramp_time, the default 0.2 s)
             k_lost, k_touch = np.argmax(ph[:, 1] == LOST), np.argmax(ph[:, 1] == TOUCHING)
             assert 0 < k_lost < k_touch and k_touch + 100 < len(ph)
     lib = tmp_path / "libmccount.so"

@@ -86,6 +86,10 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
         s.f_d = mean;
         s.f_slow = mean;
         s.y_slow = mean;
+        // a re-contact's ramp starts at the share of the commanded approach speed the link still has:
+        // an impact at that speed needs the row's full braking, a surface that came back onto a link
+        // held at rest (v_n ~ 0) gets the ramp from 0 (continuous in v_n between the two)
+        s.authority_from = s.speed > 0 ? std::clamp(v_n / s.speed, 0.0, 1.0) : 0.0;
         ev |= kLifeJoined;
       } else if (p.approach_timeout > 0 && s.t >= p.approach_timeout) {
         ev |= kLifeApproachFailed;
@@ -158,11 +162,12 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
   }
   s.y_prev = y;
   s.y_prev_valid = y_ok;
-  // the re-contact's ramp-in of f^* (commandAuthority): 0 in the touching cycle, t / T while loaded,
-  // held through a release (a step back to 1 there would jump the command by (1 - share) f^*)
+  // the re-contact's ramp-in of f^* (commandAuthority): a0 in the touching cycle, a0 + (1 - a0) t / T
+  // while loaded, held through a release (a step back to 1 there would jump the command by (1 - share) f^*)
   if (!s.after_loss || !(p.recontact_ramp_time > 0)) s.authority = 1.0;
-  else if (s.phase == ContactPhase::Touching) s.authority = 0.0;
-  else if (s.phase == ContactPhase::Loaded) s.authority = std::min(s.t / p.recontact_ramp_time, 1.0);
+  else if (s.phase == ContactPhase::Touching) s.authority = s.authority_from;
+  else if (s.phase == ContactPhase::Loaded)
+    s.authority = s.authority_from + (1.0 - s.authority_from) * std::min(s.t / p.recontact_ramp_time, 1.0);
   else if (s.phase != ContactPhase::Releasing) s.authority = 1.0;
   return ev;
 }

@@ -326,8 +326,9 @@ CONTACT = _keys(
                       ("approach_timeout", "s", "> 0: an approach without a touch after this long enters the safe stop "
                        "(0: no bound)"),
                       ("recontact_ramp_time", "s", "> 0: after a loss, the re-made row's force-control command f^* "
-                       "ramps in over this time from the touch (a surface coming back by itself; 0: in full at "
-                       "once)"))),
+                       "ramps in over this time from the touch, from the share v_n / approach speed the link still "
+                       "has (a surface coming back onto a held link: from 0; an impact at the approach speed: in "
+                       "full; 0: in full at once)"))),
 )
 #: the CONTACT keys that are ContactLifecycle fields (handed to Controller.set_contact_lifecycle)
 LIFECYCLE_PARAMS = ("k_sigma", "touch_speed_tol", "approach_gain", "max_approach_speed", "ramp_time", "release_time",

@@ -249,7 +249,12 @@ int main() {
       const double s = c.data().scaling.contact;
       if (s < 1.0 && !(st & kSafeStop) && inContactSpace(c.contacts()[table_idx], c.contactState(table_idx))) {
         ++scaled_cycles;
-        if (probe->applied_calls != calls + 1 || std::abs(probe->applied - s * probe->u_last) > 1e-12) ++wiring_errors;
+        // a re-contact's ramp (recontact_ramp_time, on by default) tells the observer its share first:
+        // applied = s x authority x u, in one call more
+        const double a = commandAuthority(life, c.contactState(table_idx).life);
+        const long want_calls = calls + (a < 1.0 ? 2 : 1);
+        if (probe->applied_calls != want_calls || std::abs(probe->applied - s * a * probe->u_last) > 1e-12)
+          ++wiring_errors;
       }
     });
     if (phases != 0x3F) {

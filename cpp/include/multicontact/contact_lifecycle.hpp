@@ -48,14 +48,15 @@
 //   the sensor noise dithers joint 2 loose in half the cycles, joint 3 stays stuck) the decoupling of
 //   the model's A no longer holds on the plant and the other contact's force dipped 0.6-0.9 N
 //   (lose_contact, paired; 0.00 N with the noise off: every joint of the table's chain then stays stuck).
-//   After a loss the re-made row's force-control command therefore ramps in: f^* x min(t /
-//   recontact_ramp_time, 1), t from the touch (0 in the touching cycle), the observer told the applied
-//   command (anti-windup); the compensation J^T f_hat acts in full at once (bumpless as any join).
-//   A first approach touches a surface at rest at the commanded speed, where the row's authority
-//   bounds the impact at once (make_contact's first peak), so it keeps f^* in full. Off by default
-//   (recontact_ramp_time 0): in the fault campaign's re-contacts (a 5 cm/s approach onto a table
-//   that came back, a contact falsely lost on zero readings) the weaker braking moved the stiction's
-//   end states by up to 0.6 N either way (README).
+//   After a loss the re-made row's force-control command therefore ramps in over recontact_ramp_time
+//   (0.2 s), from the share a0 = v_n / approach speed (in [0, 1]) the link still has at the touch:
+//   f^* x (a0 + (1 - a0) min(t / T, 1)), t from the touch, the observer told the applied command
+//   (anti-windup); the compensation J^T f_hat acts in full at once (bumpless as any join). A link that
+//   hits the surface at the approach speed needs the row's braking at once (a first approach:
+//   make_contact's first peak; the fault campaign's 5 cm/s re-approaches onto a table that came back,
+//   where a ramp from 0 moved the stiction's end states by up to 0.6 N), so there a0 = 1 and f^* is
+//   in full as without the ramp; a surface that comes back onto a link held at rest gets the ramp
+//   from 0. 0 turns it off.
 // A row joining or leaving changes Gamma by what that row's force starts or stops being
 // compensated (J_c,i^T f_c_hat,i, the touch force at a join, the ramped-out force at a
 // release) plus the switch of its commanded acceleration; the rows of the other contacts,
@@ -108,8 +109,8 @@ struct ContactLifecycle {
   /// farther than assumed drove the PUMA's wrist into its singularity, q5 -> 0, and stalled there)
   double approach_timeout = 0.0;
   /// > 0: after a loss, the re-made row's force-control command f^* ramps in over this time from
-  /// the touch [s] (0 in the touching cycle); 0: in full at once (see the re-contact note above)
-  double recontact_ramp_time = 0.0;
+  /// the touch [s], from the share v_n / approach speed; 0: in full at once (the re-contact note above)
+  double recontact_ramp_time = 0.2;
 };
 
 /// Throws std::invalid_argument naming the contact and the parameter (non-finite, <= 0,
@@ -132,6 +133,7 @@ struct LifecycleState {
   bool y_prev_valid = false;
   bool after_loss = false;  ///< lost since the last release / free approach: the next touch is a re-contact
   double authority = 1.0;   ///< commandAuthority's share this cycle (held through a release)
+  double authority_from = 0.0;  ///< a re-contact's share at the touch: v_n / approach speed in [0, 1]
 };
 
 /// Events of one lifecycleStep.
