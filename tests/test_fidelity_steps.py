@@ -1,0 +1,73 @@
+"""fidelity_steps (issue 11): the cause of each late or unsettled step, on a synthetic log whose steps
+each have one known behaviour, and on the scene (the causes account for every late step)."""
+import math
+
+import numpy as np
+import pytest
+
+from multicontact import fidelity as F
+from multicontact import fidelity_steps as FS
+
+H = 0.002
+
+
+def _log():
+    """One contact, steps 5 -> 15 -> 5 ... at t = 1, 2, 3, 4, 5 (end 6 s):
+    the force answers each edge 30 ms late (the smoothing's half window is 24 ms, a real loop's delay and
+    double integrator are slower still); 1: first-order with tau = 0.03 s (settled early); 2: first-order
+    with tau = 0.12 s (a slow mean);
+    3: fast, then a 40 ms excursion of 1 N at 3.6 s, joint 1 stuck before it and slipping from 3.57 s
+    (stick-slip); 4: fast, then from 4.7 s a square ripple of 0.3 N (ripple); 5: fast, but that ripple is
+    the 0.3 s before its edge (a band over 5 % of the step)."""
+    t = np.arange(int(6.0 / H)) * H
+    fd = np.where(t < 1, 5.0, np.where(((t - 1) // 1) % 2 == 0, 15.0, 5.0))
+    f = np.full_like(t, 5.0)
+    taus = {1: 0.03, 2: 0.12, 3: 0.03, 4: 0.03, 5: 0.03}
+    for e, tau in taus.items():
+        sel = (t >= e + 0.03) & (t < e + 1.03)
+        f0, f1 = fd[np.searchsorted(t, e) - 1], fd[np.searchsorted(t, e)]
+        f[(t >= e) & (t < e + 0.03)] = f0
+        f[sel] = f1 + (f0 - f1) * np.exp(-(t[sel] - e - 0.03) / tau)
+    f[(t >= 3.6) & (t < 3.64)] += 1.0
+    rng = np.random.default_rng(0)
+    wob = (t >= 4.7) & (t < 5.0)
+    f[wob] += 0.3 * np.sign(np.sin(2 * math.pi * 8 * t[wob])) + 0.05 * rng.standard_normal(wob.sum())
+    qd = np.zeros((len(t), 6))
+    qd[(t >= 3.57) & (t < 3.62), 0] = 0.05
+    return {"t": t, "f_desired": fd[:, None], "f_true": f[:, None], "active_state": np.zeros((len(t), 1)),
+            "qd": qd, "contact_names": np.array(["c"])}
+
+
+def test_each_synthetic_step_gets_its_cause():
+    steps = FS.step_causes(_log())
+    assert [s["t"] for s in steps] == pytest.approx([1, 2, 3, 4, 5])
+    assert [s["cause"] for s in steps] == [None, "drift", "stick-slip", "ripple", "band"]
+    assert steps[0]["settling_time_command"] <= FS.LATE_AFTER
+    assert steps[2]["joint"] == 1
+    assert steps[4]["band_pct"] > 5.0
+    # the slow mean dominates the remainder at the drift step's last exit, the other way round at the ripple's
+    assert abs(steps[1]["drift"]) > abs(steps[1]["ripple"]) and abs(steps[3]["ripple"]) > abs(steps[3]["drift"])
+    assert steps[1]["last_exit"] == pytest.approx(0.03 + 0.12 * math.log(10 / 0.2), abs=0.03)
+    s = FS.summary(steps, [steps[0]["_slip_base_rate"]])
+    assert (s["fast"], s["late"] + s["unsettled"]) == (1, 4)
+    assert s["causes"]["drift"] == 1 and s["joints"][1] == 1
+
+
+def test_the_scene_causes_account_for_every_late_step():
+    r = FS.run_steps(scenes=("paper_4_2_static",), seeds=(2,))["paper_4_2_static"]
+    s = r["summary"]
+    assert s["steps"] == 12
+    assert sum(s["causes"].values()) == s["late"] + s["unsettled"]
+    assert s["fast"] + s["late"] + s["unsettled"] == 12
+
+
+def test_cli_steps(capsys):
+    assert F.main(["--steps", "--seeds", "2-2"]) == 0
+    out = capsys.readouterr().out
+    assert "| paper_4_2_static | 12 |" in out and "| paper_4_2_moving | 12 |" in out
+
+
+def test_cli_bad_seeds():
+    with pytest.raises(SystemExit) as e:
+        F.main(["--steps", "--seeds", "6-1"])
+    assert e.value.code == 2
