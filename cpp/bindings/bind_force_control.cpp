@@ -130,7 +130,7 @@ void bind_force_control(nb::module_& m) {
              bool variance_from_readings,
              double gate, double gate_floor, int gate_accept, int stuck_samples,
              double max_abs_reading, double v_max, double v_time, const StiffnessEstimatorParams& stiffness,
-             double q_p_edge, double edge_time, double edge_min) {
+             double q_p_edge, double edge_time, double edge_min, double velocity_variance) {
             new (p) AobParams();
             p->h = h;
             p->ks = ks;
@@ -154,6 +154,7 @@ void bind_force_control(nb::module_& m) {
             p->q_p_edge = q_p_edge;
             p->edge_time = edge_time;
             p->edge_min = edge_min;
+            p->velocity_variance = velocity_variance;
           },
           "h"_a = 0.002, "ks"_a = 6000.0, "Td"_a = 0.002, "L"_a = Eigen::VectorXd(),
           "Lc"_a = std::numeric_limits<double>::quiet_NaN(),
@@ -164,7 +165,7 @@ void bind_force_control(nb::module_& m) {
           "max_abs_reading"_a = AobParams().max_abs_reading, "v_max"_a = AobParams().v_max,
           "v_time"_a = AobParams().v_time, "stiffness"_a = StiffnessEstimatorParams(),
           "q_p_edge"_a = AobParams().q_p_edge, "edge_time"_a = AobParams().edge_time,
-          "edge_min"_a = AobParams().edge_min)
+          "edge_min"_a = AobParams().edge_min, "velocity_variance"_a = AobParams().velocity_variance)
       .def_rw("h", &AobParams::h, "servo period [s]")
       .def_rw("ks", &AobParams::ks, "model stiffness [N/m]")
       .def_rw("Td", &AobParams::Td, "input delay [s], 0 <= Td <= h")
@@ -189,7 +190,9 @@ void bind_force_control(nb::module_& m) {
       .def_rw("stiffness", &AobParams::stiffness, "on-line stiffness estimation (StiffnessEstimatorParams)")
       .def_rw("q_p_edge", &AobParams::q_p_edge, "active-state weight right after a command edge (NaN: off)")
       .def_rw("edge_time", &AobParams::edge_time, "decay time constant of the raised q_p [s]")
-      .def_rw("edge_min", &AobParams::edge_min, "command change in one cycle that raises q_p in full [N] (NaN: 3 sqrt(R_init)); smaller in proportion");
+      .def_rw("edge_min", &AobParams::edge_min, "command change in one cycle that raises q_p in full [N] (NaN: 3 sqrt(R_init)); smaller in proportion")
+      .def_rw("velocity_variance", &AobParams::velocity_variance,
+              "variance of the normal velocity as a measurement of f_dot / k_s [(m/s)^2] (NaN: off)");
 
   nb::class_<Aob, ForceController>(
       m, "Aob",

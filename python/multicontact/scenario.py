@@ -280,6 +280,9 @@ CONTACT = _keys(
         "right after a command edge, decaying back to Q's with observer_edge_time (aob.md section 11)", nonneg=True),
     Key("observer_edge_time", "number", None, "s", "observer_edge_q: decay time constant of the raised q_p "
         "(none: the AOB's, 0.2 s), at least timing.control_dt", positive=True),
+    Key("observer_velocity_variance", "number", None, "(m/s)^2", "AOB: velocity-aided observer, the variance of "
+        "the contact's normal velocity (from the joint encoders) as a measurement of f_dot / k_s (aob.md section 12)",
+        positive=True),
     Key("stiffness_estimation", "bool", False, doc="AOB: estimate the environment's stiffness on line and "
         "re-design the gains as it changes (aob.md section 10)"),
     Key("stiffness_range", "vector", None, "N/m", "stiffness_estimation: [k_min, k_max] (default: the "
@@ -799,6 +802,9 @@ def _check_cross(sc: Scenario) -> None:
                     raise ScenarioError(f, f"{key}.{k}", "only with observer_design = \"noise_aware\"")
         if c.observer_edge_q is not None and c.controller != "aob":
             raise ScenarioError(f, f"{key}.observer_edge_q", f"only with controller = \"aob\" (got {c.controller!r})")
+        if c.observer_velocity_variance is not None and c.controller != "aob":
+            raise ScenarioError(f, f"{key}.observer_velocity_variance", f"only with controller = \"aob\" (got "
+                                f"{c.controller!r})")
         if c.observer_edge_time is not None:
             if c.observer_edge_q is None:
                 raise ScenarioError(f, f"{key}.observer_edge_time", "only with observer_edge_q")

@@ -45,6 +45,7 @@ int main() {
   AobParams pa = aobDesign(0.23, 6000.0, 0.002);
   pa.v_max = 0.01;
   pa.q_p_edge = 3.0;  // command-aware q_p: the command below steps every 700 cycles
+  pa.velocity_variance = 1e-6;  // velocity-aided observer: v_normal a second measurement
   Aob aob(pa);
   PiForceController pi(PiForceParams{0.3, 2.7, 76.0, 0.002});
   // model stiffness half the crude plant's: the estimate moves and the AOB re-designs
@@ -52,7 +53,7 @@ int main() {
   ps.stiffness.enabled = true;
   Aob aob_k(ps);
   ForceController* ctrls[3] = {&aob, &pi, &aob_k};
-  const char* names[3] = {"AOB (gate, stuck, dropout, recovery, velocity bound)", "PI (stuck, dropout)",
+  const char* names[3] = {"AOB (gate, stuck, dropout, recovery, velocity bound, velocity aid)", "PI (stuck, dropout)",
                           "AOB (stiffness estimation and re-design, faults)"};
   for (int i = 0; i < 3; ++i) {
     ForceController& c = *ctrls[i];

@@ -165,6 +165,8 @@ void Aob::build() {
   if (!std::isnan(p_.edge_min) && !(std::isfinite(p_.edge_min) && p_.edge_min >= 0.0))
     bad("edge_min must be finite and >= 0 (NaN: 3 sqrt(R_init); got " + num(p_.edge_min) + ")");
   edge_decay_ = std::exp(-p_.h / p_.edge_time);
+  if (!std::isnan(p_.velocity_variance) && !(std::isfinite(p_.velocity_variance) && p_.velocity_variance > 0.0))
+    bad("velocity_variance must be finite and > 0 (NaN: off; got " + num(p_.velocity_variance) + ")");
 
   // Nominal closed loop must be stable.
   const Eigen::MatrixXd Acl = Phi_d - Gam_d * p_.L.transpose();
@@ -473,6 +475,20 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
     K_.setZero();
     x_ = xbar;
     P_ = P1;
+  }
+
+  // velocity-aided observer (aob.md sec. 12): the contact's normal velocity from the encoders is a
+  // second, sequential scalar measurement, v = f_dot / k_s (k_s the design's, re-scaled with the
+  // stiffness estimate); it carries the force's rate without the force sensor's noise, so f_dot and
+  // the active state are no longer inferred from the readings' noisy curvature
+  if (!std::isnan(p_.velocity_variance) && std::isfinite(v_normal)) {
+    const double c = 1.0 / p_.ks;
+    const Eigen::Vector4d Pc = P_.col(1) * c;
+    const double S = c * Pc(1) + p_.velocity_variance;
+    const Eigen::Vector4d Kv = Pc / S;
+    x_ += Kv * (v_normal - c * x_(1));
+    P_ -= Kv * Pc.transpose();
+    P_ = 0.5 * (P_ + P_.transpose()).eval();
   }
 
   // on-line stiffness (aob.md sec. 10): readings the observer used, the normal velocity,

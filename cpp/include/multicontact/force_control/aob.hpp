@@ -106,6 +106,14 @@ struct AobParams {
   /// The change of f_desired in one cycle that raises q_p in full [N] (NaN: 3 sqrt(R_init), the
   /// designed noise; not the on-line R, which roughness inflates), >= 0; smaller changes in proportion.
   double edge_min = std::numeric_limits<double>::quiet_NaN();
+
+  // --- velocity-aided observer (aob.md section 12); off by default ---
+  /// Variance [(m/s)^2] of the contact's normal velocity v_normal (from the joint encoders) as a
+  /// second measurement of the observer: v = f_dot / k_s (the spring of eq. 14). NaN: off; > 0.
+  /// The force readings alone must infer f_dot and the active state from the force's noisy
+  /// curvature, and that estimate's noise is what makes a held force wander (sec. 12); the
+  /// encoders see the rate without the force sensor's noise.
+  double velocity_variance = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Longest run of gate rejections before a re-initialisation (fixed storage).
