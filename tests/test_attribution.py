@@ -97,3 +97,20 @@ def test_extraction_row_switches_it_and_the_tangential_compensation_off():
     assert off["sensors"][wrist]["contact_forces"] == "projection"
     assert off["compensation"]["tangential_friction"] == "off"
     parse_scenario(off, path)  # a valid scenario (the compensation needs an extracting sensor)
+
+
+def test_velocity_aid_row_switches_it_off_or_is_skipped():
+    import tomllib
+    from multicontact.attribution import Skip, _no_velocity_aid
+    from multicontact.scenario import parse_scenario
+    path = ROOT / "python/multicontact/scenarios/paper_4_2_static.toml"
+    d = tomllib.loads(path.read_text())
+    assert "no velocity aid" in [label for label, _ in VARIANTS]
+    with pytest.raises(Skip, match="observer_velocity_variance"):
+        _no_velocity_aid(variant_dict(d, None))
+    for c in d["contacts"]:
+        c["observer_velocity_variance"] = 1e-6
+    off = variant_dict(d, _no_velocity_aid)
+    assert all("observer_velocity_variance" not in c for c in off["contacts"])
+    assert all(c["observer_velocity_variance"] == 1e-6 for c in d["contacts"])
+    parse_scenario(off, path)

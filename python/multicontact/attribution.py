@@ -43,6 +43,8 @@ no extraction       ``sensors.*.contact_forces = "projection"`` where it is "ext
 no stiffness est.    ``contacts[*].stiffness_estimation = false`` (skipped when none estimates)
 no command-aware     ``contacts[*].observer_edge_q`` removed: q_p stays at Q's (the hold value) after a
                      command edge (skipped when no contact raises it; aob.md section 11)
+no velocity aid      ``contacts[*].observer_velocity_variance`` removed: the observer reads the force
+                     only (skipped when no contact's observer reads the velocity; aob.md section 12)
 default observer     ``contacts[*].observer_design = "default"`` (skipped when none is noise-aware)
 exact model          no joint friction (Coulomb, viscous), no surface friction, no noise:
                      the ``exact=True`` set-up of tests/test_experiments.py
@@ -162,6 +164,14 @@ def _no_stiffness_estimation(d):
         c.pop("stiffness_range", None)
 
 
+def _no_velocity_aid(d):
+    on = [c for c in d.get("contacts", []) if c.get("observer_velocity_variance") is not None]
+    if not on:
+        raise Skip("no contact's observer reads the normal velocity (contacts[*].observer_velocity_variance)")
+    for c in on:
+        c.pop("observer_velocity_variance")
+
+
 def _no_command_aware(d):
     on = [c for c in d.get("contacts", []) if c.get("observer_edge_q") is not None]
     if not on:
@@ -205,6 +215,7 @@ VARIANTS = [
     ("no stiffness estimation", _no_stiffness_estimation),
     ("no command-aware observer", _no_command_aware),
     ("no command-aware friction compensation", _no_command_aware_friction),
+    ("no velocity aid", _no_velocity_aid),
     ("default observer design", _default_observer),
     ("exact model", _exact),
 ]

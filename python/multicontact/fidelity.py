@@ -3,11 +3,15 @@ three paper experiments under the paper's law and with each remedy added in turn
 issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
+    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided] [--per-step] [--out FILE]
+
+``--steps``: why each step of 4.2 static / moving settles late or not at all (fidelity_steps.py), under
+the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one) over the seeds.
 
 Variants (cumulative down to stiffness estimation; the next two add the tangential compensation or the
 command-aware observer to friction extraction, not to stiffness estimation, so that each is measured on
-its own, and the last the command-aware friction compensation to the command-aware observer; each a
-change of the scenario's TOML dict, the plant and noise unchanged):
+its own, and the last two the command-aware friction compensation or the velocity-aided observer to the
+command-aware observer; each a change of the scenario's TOML dict, the plant and noise unchanged):
 
 ==============================================  ==============================================================
 paper law                                       the scenario as shipped
@@ -26,6 +30,11 @@ extraction + command-aware observer             on top of friction extraction, e
                                                 force command's step, decaying to the hold's 0.8 with 0.2 s;
                                                 less friction left to push the OTHER contacts while the step
                                                 moves the joints (the coupling, aob.md sec. 11)
+extraction + command-aware + velocity-aided     the command-aware observer's variant with every contact's
+observer                                        ``observer_velocity_variance`` = VELOCITY_VARIANCE: the contact's
+                                                normal velocity (encoders) a second measurement of f_dot / k_s,
+                                                so that the active state is not inferred from the readings'
+                                                noise (aob.md sec. 12; the cause: ``fidelity --steps``)
 ==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
@@ -90,6 +99,17 @@ def _command_aware_friction(d):
                                             joint_friction_edge_time=EDGE_FRACTION_TIME)
 
 
+#: the velocity-aided observer's variance of the normal velocity as a measurement of f_dot / k_s [(m/s)^2]
+#: (aob.md section 12): chosen on 4.2 static / moving over seeds 1-6 (1e-7, 1e-6, 3e-6, 1e-5), checked on
+#: seeds 7-12
+VELOCITY_VARIANCE = 1e-6
+
+
+def _velocity_aided(d):
+    for c in d.get("contacts", []):
+        c["observer_velocity_variance"] = VELOCITY_VARIANCE
+
+
 def _stiffness(d):
     for c in d.get("contacts", []):
         c["stiffness_estimation"] = True
@@ -104,6 +124,7 @@ VARIANTS = [
     ("extraction + tangential friction compensation", (_compensate, _extract, _tangential)),
     ("extraction + command-aware observer", (_compensate, _extract, _command_aware)),
     ("... + command-aware friction compensation", (_compensate, _extract, _command_aware, _command_aware_friction)),
+    ("extraction + command-aware + velocity-aided observer", (_compensate, _extract, _command_aware, _velocity_aided)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
@@ -191,6 +212,19 @@ def markdown(res: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _seeds(text: str) -> range:
+    """FIRST-LAST (or one seed) as a range; a bad one is one line from argparse, exit 2."""
+    import argparse
+    parts = text.split("-")
+    try:
+        lo, hi = (int(parts[0]), int(parts[-1])) if len(parts) <= 2 else (None, None)
+    except ValueError:
+        lo = hi = None
+    if lo is None or lo < 0 or hi < lo:
+        raise argparse.ArgumentTypeError(f"must be FIRST-LAST with 0 <= FIRST <= LAST, got {text!r}")
+    return range(lo, hi + 1)
+
+
 def main(argv=None) -> int:
     ap = Parser(prog="multicontact fidelity",
                 description="The paper's experiments under the paper's law and with each remedy of the Fidelity "
@@ -199,8 +233,22 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=number(positive=True, unit="seconds"), default=None,
                     help="simulated time per run [s] (default: each scenario's; goals are judged only then)")
     ap.add_argument("--out", type=Path, default=None, help="also write the table to this markdown file")
+    ap.add_argument("--steps", action="store_true", help="instead: why each step of 4.2 static / moving settles late "
+                    "or not at all (multicontact.fidelity_steps), per cause")
+    ap.add_argument("--seeds", type=_seeds, default=range(1, 7), help="--steps: noise seeds, FIRST-LAST (default 1-6)")
+    ap.add_argument("--velocity-aided", action="store_true", help="--steps: the velocity-aided observer's variant")
+    ap.add_argument("--per-step", action="store_true", help="--steps: also one row per step")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
+    if a.steps:
+        from multicontact import fidelity_steps as FS
+        mods = (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ())
+        text = FS.markdown(FS.run_steps(seeds=a.seeds, mods=mods, progress=sys.stderr), per_step=a.per_step)
+        sys.stdout.write(text)
+        if a.out is not None and not write_table(a.out, text):
+            return 2
+        print(f"fidelity --steps: {len(a.seeds)} seeds in {time.perf_counter() - t0:.1f} s wall", file=sys.stderr)
+        return 0
     res = fidelity(duration=a.duration, progress=sys.stderr)
     text = markdown(res)
     sys.stdout.write(text)
