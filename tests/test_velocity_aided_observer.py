@@ -64,6 +64,24 @@ def test_the_held_force_wanders_less_and_a_disturbance_is_rejected_faster(design
     assert p0 > 0.6 and p1 < 0.2
 
 
+@pytest.mark.parametrize("q_f", [1e-7, 1e-3])
+@pytest.mark.parametrize("q_p", [1e-4, 1e-2, 1.0])
+def test_the_plain_aob_wanders_for_every_q(design, q_f, q_p):
+    """The cause (aob.md section 12): from the readings alone the observer infers the rate and the active
+    state from the readings' noisy curvature; the 50 ms-smoothed held force wanders by 0.21-0.25 N at
+    0.6 N^2 whatever Q (q_p 1e-4 .. 1, q_f 1e-7 .. 1e-3), above the 2 % band's 0.2 N of a 10 N step;
+    with the velocity under 0.1 N for the same Q."""
+    n = 20000
+    noise = np.random.default_rng(1).normal(0, math.sqrt(NOISE), n)
+    out = []
+    for kw in ({}, {"velocity_variance": 1e-6}):
+        r = simulate_discrete_plant(make_aob(design, R_init=NOISE, Q=[q_f, 1e-12, 1e-12, q_p], **kw), KS, H, H,
+                                    np.full(n, 5.0), noise=noise, f0=5.0)
+        out.append(float(np.std(smooth(np.asarray(r["f"]))[2000:])))
+    assert 0.19 < out[0] < 0.28
+    assert out[1] < 0.1
+
+
 def test_a_non_finite_velocity_is_not_used(design):
     c = make_aob(design, R_init=NOISE, velocity_variance=1e-6)
     c.reset(5.0)
