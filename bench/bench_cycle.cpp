@@ -8,7 +8,8 @@
 //   cmake -S . -B build/bench -G Ninja -DMULTICONTACT_CPP_TESTS=ON && \
 //   cmake --build build/bench --target bench_cycle && build/bench/bench_cycle [rounds] [filter]
 // (bench/run_cpp_bench.sh does exactly this; filter: all, or a set-up group (puma, humanoid,
-// floating humanoid, panda, ur5, g1, talos, chain, tree, chain48, ...), nominal only, or
+// floating humanoid, panda, ur5, g1, talos, chain, tree, chain48, ...; "=humanoid": that group
+// alone, not "floating humanoid"), nominal only, or
 // the group followed by " rank" for its rank variants too;
 // a third argument "profile" leaves the dense comparator's timing loop out).
 // Prints per set-up median and p99 per cycle, ratios full / floor, full / dense (medians),
@@ -166,14 +167,16 @@ double exponent(const std::vector<int>& n, const std::vector<double>& t) {
 }
 
 // filter: "all" (every set-up and its rank variants), "NAME" (the set-ups whose group
-// contains NAME, nominal only) or "NAME rank" (those and their rank variants)
+// contains NAME, nominal only), "=NAME" (the group NAME only: "=humanoid" is humanoid31
+// without its floating variant) or "NAME rank" (those and their rank variants)
 bool wanted(const std::string& filter, const std::string& group) {
   if (filter == "all") return true;
   const bool rank = filter.size() > 5 && filter.compare(filter.size() - 5, 5, " rank") == 0;
   const std::string base = rank ? filter.substr(0, filter.size() - 5) : filter;
   const bool variant = group.size() > 5 && group.compare(group.size() - 5, 5, " rank") == 0;
   const std::string g = variant ? group.substr(0, group.size() - 5) : group;
-  return g.find(base) != std::string::npos && (rank || !variant);
+  const bool match = !base.empty() && base[0] == '=' ? g == base.substr(1) : g.find(base) != std::string::npos;
+  return match && (rank || !variant);
 }
 
 }  // namespace
