@@ -136,6 +136,18 @@ void zeroOutput(ControllerData& d) {
   d.tau_posture.setZero();
 }
 
+// out += sign J^T x for the first `rows` rows of a row-major J: one contiguous axpy per row
+// (a few rows: Eigen's general matrix-vector product costs more than the arithmetic).
+void addTransposed(const RowMatrixXd& J, int rows, const double* x, double sign, VectorXd& out) {
+  const int n = static_cast<int>(out.size());
+  double* o = out.data();
+  for (int i = 0; i < rows; ++i) {
+    const double a = sign * x[i];
+    const double* r = J.row(i).data();
+    for (int j = 0; j < n; ++j) o[j] += a * r[j];
+  }
+}
+
 // State checks and the dynamics; false (tau = 0) on a bad state. |q_dot| beyond its bound
 // is clamped (kInputOutOfRange): a reading that the robot cannot reach is not obeyed.
 bool beginCycle(const ControllerModel& model, ControllerData& d, const Eigen::Ref<const VectorXd>& q,
@@ -225,15 +237,17 @@ void postureTerm(const RobotModel& robot, ControllerData& d, bool with_w0, Vecto
   const ContactSpace& cs = d.contact;
   MotionSpace& ms = d.motion;
   const int m = cs.m, k = ms.k;
-  auto Jc = cs.Jc.topRows(m);
-  auto Jm = ms.Jm.topRows(k);
   auto Lc = cs.Lambda.topLeftCorner(m, m);
   auto Z = ms.Z.topLeftCorner(k, m);
-  if (with_w0) {
-    out.noalias() = rd.A * d.w0;
-    out += rd.h;
-  } else {
-    out = rd.h;
+  out = rd.h;
+  if (with_w0) {  // A w0, column by column (A symmetric, column-major)
+    const int n = static_cast<int>(out.size());
+    double* o = out.data();
+    for (int j = 0; j < n; ++j) {
+      const double wj = d.w0(j);
+      const double* a = rd.A.col(j).data();
+      for (int i = 0; i < n; ++i) o[i] += wj * a[i];
+    }
   }
   if (m == 0 && k == 0) return;
   VectorXd& y = d.y;
@@ -255,12 +269,12 @@ void postureTerm(const RobotModel& robot, ControllerData& d, bool with_w0, Vecto
       Jw0.noalias() -= Z.lazyProduct(b);
     }
     s.noalias() = ms.Lambda.topLeftCorner(k, k).lazyProduct(Jw0);
-    out.noalias() -= Jm.transpose() * s;
+    addTransposed(ms.Jm, k, s.data(), -1.0, out);
     if (m > 0) a.noalias() -= Z.transpose().lazyProduct(s);
   }
   if (m > 0) {
     b.noalias() = Lc.lazyProduct(a);
-    out.noalias() -= Jc.transpose() * b;
+    addTransposed(cs.Jc, m, b.data(), -1.0, out);
   }
 }
 
@@ -270,8 +284,6 @@ void applyTorqueLimits(const ControllerModel& model, ControllerData& d) {
   ContactSpace& cs = d.contact;
   MotionSpace& ms = d.motion;
   const int m = cs.m, k = ms.k;
-  auto Jc = cs.Jc.topRows(m);
-  auto Jm = ms.Jm.topRows(k);
   auto Lc = cs.Lambda.topLeftCorner(m, m);
   // Gamma_c = J_c^T Lambda_c f_c^* (the contact commands); Gamma_m = N_c^T J_m^T Lambda_mc
   // f_m^* = J_m^T t - J_c^T Lambda_c Z^T t with t = Lambda_mc f_m^* (the task commands);
@@ -282,18 +294,18 @@ void applyTorqueLimits(const ControllerModel& model, ControllerData& d) {
   if (m > 0) {
     auto t = cs.tmp.head(m);
     t.noalias() = Lc.lazyProduct(cs.f_star.head(m));
-    d.Gamma_c.noalias() = Jc.transpose() * t;
+    addTransposed(cs.Jc, m, t.data(), 1.0, d.Gamma_c);
   }
   if (k > 0) {
     auto tk = d.s.head(k);  // k-vector scratch
     tk.noalias() = ms.Lambda.topLeftCorner(k, k).lazyProduct(ms.f_star.head(k));
-    d.Gamma_m.noalias() = Jm.transpose() * tk;
+    addTransposed(ms.Jm, k, tk.data(), 1.0, d.Gamma_m);
     if (m > 0) {
       auto tm = cs.tmp.head(m);
       tm.noalias() = ms.Z.topLeftCorner(k, m).transpose().lazyProduct(tk);
       auto t2 = d.pb.head(m);
       t2.noalias() = Lc.lazyProduct(tm);
-      d.Gamma_m.noalias() -= Jc.transpose() * t2;
+      addTransposed(cs.Jc, m, t2.data(), -1.0, d.Gamma_m);
     }
   }
   postureTerm(robot, d, false, d.Gamma_p);  // N_{c,m}^T h
@@ -386,7 +398,6 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
 
   // Gamma = J_c^T (F_c - Lambda_c Z^T F_m) + J_m^T F_m   (eq. 25 without forming N_c^T)
   auto Jc = cs.Jc.topRows(m);
-  auto Jm = ms.Jm.topRows(k);
   auto Lc = cs.Lambda.topLeftCorner(m, m);
   auto Z = ms.Z.topLeftCorner(k, m);
   auto gc = cs.tmp.head(m);
@@ -407,13 +418,17 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
   //   Gamma_0 = A w0 + h - J_m^T s - J_c^T Lambda_c (a - Z^T s).
   // The safe stop is this term alone with kp = 0: q_ddot = -kd q_dot, gravity held.
   const double kp = safe ? 0.0 : model.posture_kp, kd = safe ? o.safe_stop_damping : model.posture_kd;
-  configurationDifference(robot, rd.q, d.q_posture, d.w0);
-  d.w0 *= kp;
-  d.w0.noalias() -= kd * rd.v;
+  if (kp != 0.0) {  // (the difference is not needed for kp = 0: the safe stop, a damping-only posture)
+    configurationDifference(robot, rd.q, d.q_posture, d.w0);
+    d.w0 *= kp;
+    d.w0.noalias() -= kd * rd.v;
+  } else {
+    d.w0.noalias() = -kd * rd.v;
+  }
   postureTerm(robot, d, true, d.tau_posture);
-  d.Gamma.noalias() = Jc.transpose() * gc;
-  if (k > 0) d.Gamma.noalias() += Jm.transpose() * ms.F.head(k);
-  d.Gamma += d.tau_posture;
+  d.Gamma = d.tau_posture;
+  addTransposed(cs.Jc, m, gc.data(), 1.0, d.Gamma);
+  addTransposed(ms.Jm, k, ms.F.data(), 1.0, d.Gamma);
 
   // the actuated torques, the internal forces and the predicted support forces
   d.status |= computeActuation(robot, rd, model.supports, ss, cs, d.Gamma, model.internal_forces,
