@@ -264,12 +264,43 @@ void assemble(const Eigen::Ref<const Eigen::MatrixXd>& V, const Eigen::Ref<const
     for (Eigen::Index i = j + 1; i < m; ++i) G(j, i) = G(i, j);
 }
 
+// g(C) for m <= 2 in closed form: one Jacobi rotation diagonalises a 2 x 2 matrix (the
+// tridiagonal path's set-up costs several times the arithmetic at this size).
+int dampedEigenSmall(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G, double t,
+                     double& emin, double& emax) {
+  const int m = static_cast<int>(C.rows());
+  double e[2], c = 1.0, s = 0.0;
+  if (m == 1) {
+    e[0] = C(0, 0);
+  } else {
+    const double a = C(0, 0), b = C(1, 0), d = C(1, 1);
+    double r = 0.0;  // tan of the rotation that zeroes b (as symmetricEigen's)
+    if (b != 0.0) {
+      const double theta = (d - a) / (2.0 * b);
+      r = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+      c = 1.0 / std::sqrt(r * r + 1.0), s = r * c;
+    }
+    e[0] = a - r * b, e[1] = d + r * b;  // eigenvectors (c, -s) and (s, c)
+  }
+  Eigen::Vector2d eig(e[0], m == 2 ? e[1] : 0.0), inv;
+  const int rank = filterEigenvalues(eig.head(m), t, inv.head(m), emin, emax);
+  if (m == 1) {
+    G(0, 0) = inv(0);
+  } else {
+    G(0, 0) = c * c * inv(0) + s * s * inv(1);
+    G(1, 1) = s * s * inv(0) + c * c * inv(1);
+    G(1, 0) = G(0, 1) = c * s * (inv(1) - inv(0));
+  }
+  return rank;
+}
+
 // g(C) for the symmetric C (m x m) into G: the damped inverse's eigen path (see the header).
 // Returns the rank (eigenvalues >= t); emin, emax: the extreme eigenvalues, clamped at 0.
 int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
                 RobustInverseWorkspace& ws, double t, double& emin, double& emax) {
   const int m = static_cast<int>(C.rows());
   emax = 0.0, emin = std::numeric_limits<double>::infinity();
+  if (m <= 2) return dampedEigenSmall(C, G, t, emin, emax);
   int rank = 0;
   if (m <= kTridiagonalEigenRows) {
     // C = Q T Q^T, eigenvalues of T (ascending), no vectors yet

@@ -202,7 +202,7 @@ int main() {
   std::printf("continuity through the merge: worst |g(eps) - g(0)| / bound %.1e\n", worst_cont);
   // no heap allocation on any path, the workspace sized once (as the controller does): the
   // exact inverse, few small, few large, balanced, rows merged (to the exact inverse and to
-  // the eigen-solver), Jacobi above 48 rows, DropRows
+  // the eigen-solver), one or two rows (closed form), Jacobi above 48 rows, DropRows
   {
     struct Case {
       MatrixXd M;
@@ -227,6 +227,10 @@ int main() {
         for (int i = 0; i < 24; ++i) D(i, j) = (*src)(i % 12, j % 12);
       cases.push_back({D, RankStrategy::Damped});  // merged: exact inverse, then eigen-solver
     }
+    VectorXd e2(2);
+    e2 << 0.0, 0.5;
+    cases.push_back({fromSpectrum(e2), RankStrategy::Damped});  // 2 rows, one small: closed form
+    cases.push_back({MatrixXd::Zero(1, 1), RankStrategy::Damped});  // 1 row, degenerate
     VectorXd e60 = VectorXd::LinSpaced(60, 0.0, 1.0);
     cases.push_back({fromSpectrum(e60), RankStrategy::Damped});  // Jacobi
     RobustInverseWorkspace ws(64);

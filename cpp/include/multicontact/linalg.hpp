@@ -23,7 +23,8 @@
 //    zero eigenvalues (f(0) = 0), so g(C) = E P^-1/2 g(P^1/2 Cr P^1/2) P^-1/2 E^T with Cr
 //    the distinct rows, E their indicator and P the copies per row; the merged matrix is
 //    often regular (then its exact inverse). Rows that are only nearly equal take the eigen
-//    path; the two agree to rounding as the rows meet (tests/test_linalg.py). Up to 48 rows
+//    path; the two agree to rounding as the rows meet (tests/test_linalg.py). One or two
+//    rows: the eigen-decomposition in closed form (one Jacobi rotation). Up to 48 rows
 //    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
 //    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
 //    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
