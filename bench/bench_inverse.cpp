@@ -2,7 +2,8 @@
 // rank-deficient set-up of bench/setups.hpp, Lambda_c^-1 (and Lambda_mc^-1) of every state
 // is captured from a full update, then robustInverse is timed on them, against Eigen's full
 // SelfAdjointEigenSolver of the same scaled matrix C (the code before issue 13) in the same
-// run, and against one full update of the set-up (the share of the cycle).
+// run, and against one full update of the set-up (the share of the cycle); the share of the
+// states where each of the two inverses is regularized (a degenerate row: the eigen path).
 //   cmake --build build/bench --target bench_inverse && build/bench/bench_inverse [rounds] [filter]
 #include <algorithm>
 #include <chrono>
@@ -63,7 +64,7 @@ void run(const std::string& name, mcbench::Setup& s, int rounds) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m);
   Eigen::MatrixXd C(m, m), G(m, m);
   std::vector<double> t_inv, t_full, t_motion;
-  int regularized = 0;
+  int regularized = 0, motion_regularized = 0;
   for (int r = 0; r < rounds; ++r) {
     for (const auto& k : contact) {
       RankReport rep;
@@ -75,9 +76,11 @@ void run(const std::string& name, mcbench::Setup& s, int rounds) {
     }
     for (const auto& k : motion) {
       const int n = static_cast<int>(k.M.rows());
+      RankReport rep;
       t_motion.push_back(timed([&] {
-        robustInverse(k.M, out.topLeftCorner(n, n), ws, rank.strategy, rank.tolerance, k.ref, k.max_size);
+        rep = robustInverse(k.M, out.topLeftCorner(n, n), ws, rank.strategy, rank.tolerance, k.ref, k.max_size);
       }));
+      motion_regularized += rep.regularized;
       sink = sink + out(0, 0);
     }
     for (const auto& k : contact) {  // the full decomposition of C (scaling and filter included)
@@ -98,9 +101,11 @@ void run(const std::string& name, mcbench::Setup& s, int rounds) {
   }
   const double inv = median(t_inv), full = median(t_full), cyc = median(cycle), mot = median(t_motion);
   std::printf("%-60s m = %2d (%3.0f %% regularized): inverse %6.2f us, full decomposition %6.2f us (ratio %.2f), "
-              "Lambda_mc^-1 (%d rows) %5.2f us; full cycle %6.2f us: the contact inverse is %4.1f %% of it\n",
+              "Lambda_mc^-1 (%d rows, %3.0f %% regularized) %5.2f us; full cycle %6.2f us: the contact inverse is "
+              "%4.1f %% of it\n",
               name.c_str(), m, 100.0 * regularized / t_inv.size(), inv, full, inv / full,
-              static_cast<int>(motion[0].M.rows()), mot, cyc, 100.0 * inv / cyc);
+              static_cast<int>(motion[0].M.rows()), 100.0 * motion_regularized / t_motion.size(), mot, cyc,
+              100.0 * inv / cyc);
 }
 
 }  // namespace
@@ -118,6 +123,8 @@ int main(int argc, char** argv) {
   };
   one("PUMA560, nominal", [&] { return mcbench::puma(models); }, 0, 0.0);
   one("humanoid31, nominal", [&] { return mcbench::humanoid(models); }, 0, 0.0);
+  one("UR5, nominal", [&] { return mcbench::ur5(); }, 0, 0.0);
+  one("tree6, nominal", [&] { return mcbench::generated("tree", 6); }, 0, 0.0);
   for (const double offset : {1e-6, 0.0}) {
     const std::string kind = offset > 0 ? ", half nearly degenerate" : ", half degenerate";
     one("PUMA560" + kind, [&] { return mcbench::puma(models); }, -1, offset);
