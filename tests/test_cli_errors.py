@@ -9,10 +9,10 @@ from multicontact.cli import main
 from test_cli import ROOT, _cli
 
 
-def _one_line_exit_2(capsys, args):
+def _one_line_exit_2(capsys, args, entry=main):
     capsys.readouterr()
     try:
-        rc = main(args)
+        rc = entry(args)
     except SystemExit as e:  # argparse
         rc = e.code
     err = capsys.readouterr().err
@@ -80,10 +80,4 @@ def test_diverged_run_keeps_log_and_figures(tmp_path):
 def test_friction_id_errors_are_one_line(capsys):
     from multicontact.friction_id import main as fid_main
     for args, what in ((["nosuch"], "not found"), (["g1_hands"], "fixed-base"), (["a", "b"], "unrecognized")):
-        capsys.readouterr()
-        try:
-            rc = fid_main(args)
-        except SystemExit as e:  # argparse
-            rc = e.code
-        err = capsys.readouterr().err
-        assert rc == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1 and what in err, (args, err)
+        assert what in _one_line_exit_2(capsys, args, fid_main), args
