@@ -53,6 +53,30 @@ def test_each_synthetic_step_gets_its_cause():
     assert s["causes"]["drift"] == 1 and s["joints"][1] == 1
 
 
+def test_a_step_unsettled_only_by_the_smoothing_past_the_next_edge():
+    """5 -> 15 at 1 s, 15 -> 5 at 2 s (end 3 s), the force answering each edge at once (tau = 0.03 s): the
+    first step is at 15 N long before 2 s, but the metric's centred 50 ms mean at its last sample takes 12
+    samples past the next edge, where the force is already falling: unsettled, cause "next edge"."""
+    t = np.arange(int(3.0 / H)) * H
+    fd = np.where(t < 1, 5.0, np.where(t < 2, 15.0, 5.0))
+    f = np.full_like(t, 5.0)
+    up, dn = (t >= 1) & (t < 2), t >= 2
+    f[up] = 15.0 - 10.0 * np.exp(-(t[up] - 1) / 0.03)
+    f[dn] = 5.0 + 10.0 * np.exp(-(t[dn] - 2) / 0.03)
+    L = {"t": t, "f_desired": fd[:, None], "f_true": f[:, None], "active_state": np.zeros((len(t), 1)),
+         "qd": np.zeros((len(t), 6)), "contact_names": np.array(["c"])}
+    s1, s2 = FS.step_causes(L)
+    assert s1["settling_time_command"] is None and s1["cause"] == "next edge"
+    # kept before the edge: settled when the exponential is inside 0.2 N (plus the mean's half window)
+    assert s1["settled_before_edge"] == pytest.approx(0.03 * math.log(10 / 0.2), abs=0.03)
+    # the shift: 12 of the 25 samples past the edge, the force falling 10 (1 - e^-t/tau) there
+    tau, n = 0.03, np.arange(12) * H
+    assert s1["lookahead"] == pytest.approx(-np.sum(10 * (1 - np.exp(-n / tau))) / 25, rel=0.05)
+    assert s2["cause"] is None and s2["lookahead"] == 0.0  # the last step: no next edge
+    s = FS.summary([s1, s2])
+    assert (s["settled"], s["settled_before_edge"], s["causes"]["next edge"]) == (1, 2, 1)
+
+
 def test_the_scene_causes_account_for_every_late_step():
     r = FS.run_steps(scenes=("paper_4_2_static",), seeds=(2,))["paper_4_2_static"]
     s = r["summary"]
@@ -71,3 +95,24 @@ def test_cli_bad_seeds():
     with pytest.raises(SystemExit) as e:
         F.main(["--steps", "--seeds", "6-1"])
     assert e.value.code == 2
+    with pytest.raises(SystemExit) as e:
+        F.main(["--steps", "--seeds", "2-2", "--stiffness-scale", "0"])
+    assert e.value.code == 2
+
+
+def test_scene_the_next_edge_shifts_the_last_sample_and_costs_the_tail_free_steps():
+    """4.2 static, the scene's seed, velocity-aided observer: the force's answer to the next edge moves the
+    last smoothed sample of every step that a same-contact edge ends by 0.1-0.25 N toward the next command
+    (half the 2 % band of the 10 N steps or more); with the model stiffness nearer the scene's system
+    stiffness (x 0.9, the tail gone: median <= 0.31 s) the steps the metric loses are all of that cause and
+    all settle with the mean kept before the edge (README "Fidelity", aob.md section 12)."""
+    base = (F._compensate, F._extract, F._command_aware, F._velocity_aided)
+    for mods in (base, base + (F._stiffness_scale(0.9),)):
+        r = FS.run_steps(scenes=("paper_4_2_static",), seeds=(2,), mods=mods)["paper_4_2_static"]
+        followed = [s for s in r["steps"] if round(s["t"]) % 4 != 0]  # t = 4, 8, 12: another contact's edge next
+        assert len(followed) == 9
+        for s in followed:
+            assert 0.1 <= -np.sign(s["to"] - s["from"]) * s["lookahead"] <= 0.25, s
+    sm = r["summary"]
+    assert sm["settled_before_edge"] == 12 and sm["median_before_edge"] <= 0.31
+    assert sm["causes"]["next edge"] >= 2 and sm["settled"] + sm["causes"]["next edge"] == 12

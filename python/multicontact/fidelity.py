@@ -3,10 +3,12 @@ three paper experiments under the paper's law and with each remedy added in turn
 issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
-    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided] [--per-step] [--out FILE]
+    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided] [--stiffness-scale S] [--per-step] [--out FILE]
 
 ``--steps``: why each step of 4.2 static / moving settles late or not at all (fidelity_steps.py), under
-the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one) over the seeds.
+the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one) over the seeds;
+``--stiffness-scale``: every contact's model_stiffness times S (a diagnostic, not a remedy: the scenes'
+system stiffness is 0.86-0.92x the paper's k_s, and a controller is not given it).
 
 Variants (cumulative down to stiffness estimation; the next two add the tangential compensation or the
 command-aware observer to friction extraction, not to stiffness estimation, so that each is measured on
@@ -108,6 +110,14 @@ VELOCITY_VARIANCE = 1e-6
 def _velocity_aided(d):
     for c in d.get("contacts", []):
         c["observer_velocity_variance"] = VELOCITY_VARIANCE
+
+
+def _stiffness_scale(scale: float):
+    """every contact's model_stiffness x ``scale`` (fidelity --steps --stiffness-scale: a diagnostic)"""
+    def mod(d):
+        for c in d.get("contacts", []):
+            c["model_stiffness"] = scale * float(c.get("model_stiffness", 6000.0))
+    return mod
 
 
 def _stiffness(d):
@@ -237,12 +247,15 @@ def main(argv=None) -> int:
                     "or not at all (multicontact.fidelity_steps), per cause")
     ap.add_argument("--seeds", type=_seeds, default=range(1, 7), help="--steps: noise seeds, FIRST-LAST (default 1-6)")
     ap.add_argument("--velocity-aided", action="store_true", help="--steps: the velocity-aided observer's variant")
+    ap.add_argument("--stiffness-scale", type=number(positive=True, unit=""), default=None,
+                    help="--steps: every contact's model stiffness times this (a diagnostic)")
     ap.add_argument("--per-step", action="store_true", help="--steps: also one row per step")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     if a.steps:
         from multicontact import fidelity_steps as FS
-        mods = (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ())
+        mods = (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ()) + \
+            ((_stiffness_scale(a.stiffness_scale),) if a.stiffness_scale is not None else ())
         text = FS.markdown(FS.run_steps(seeds=a.seeds, mods=mods, progress=sys.stderr), per_step=a.per_step)
         sys.stdout.write(text)
         if a.out is not None and not write_table(a.out, text):
