@@ -53,10 +53,11 @@ def test_each_synthetic_step_gets_its_cause():
     assert s["causes"]["drift"] == 1 and s["joints"][1] == 1
 
 
-def test_a_step_unsettled_only_by_the_smoothing_past_the_next_edge():
+def test_a_step_is_judged_before_the_next_edge():
     """5 -> 15 at 1 s, 15 -> 5 at 2 s (end 3 s), the force answering each edge at once (tau = 0.03 s): the
-    first step is at 15 N long before 2 s, but the metric's centred 50 ms mean at its last sample takes 12
-    samples past the next edge, where the force is already falling: unsettled, cause "next edge"."""
+    first step is at 15 N long before 2 s and settles under the metric (its smoothing reads no sample past the
+    next edge, metrics.smooth_until); a centred 50 ms mean at its last sample took 12 samples past the edge,
+    where the force is already falling, and left it unsettled (the metric before the fix)."""
     t = np.arange(int(3.0 / H)) * H
     fd = np.where(t < 1, 5.0, np.where(t < 2, 15.0, 5.0))
     f = np.full_like(t, 5.0)
@@ -66,15 +67,15 @@ def test_a_step_unsettled_only_by_the_smoothing_past_the_next_edge():
     L = {"t": t, "f_desired": fd[:, None], "f_true": f[:, None], "active_state": np.zeros((len(t), 1)),
          "qd": np.zeros((len(t), 6)), "contact_names": np.array(["c"])}
     s1, s2 = FS.step_causes(L)
-    assert s1["settling_time_command"] is None and s1["cause"] == "next edge"
-    # kept before the edge: settled when the exponential is inside 0.2 N (plus the mean's half window)
-    assert s1["settled_before_edge"] == pytest.approx(0.03 * math.log(10 / 0.2), abs=0.03)
-    # the shift: 12 of the 25 samples past the edge, the force falling 10 (1 - e^-t/tau) there
+    # settled when the exponential is inside 0.2 N (plus the mean's half window)
+    assert s1["settling_time_command"] == pytest.approx(0.03 * math.log(10 / 0.2), abs=0.03)
+    assert s1["settled_centred"] is None and s1["cause"] is None
+    # the centred mean's shift: 12 of the 25 samples past the edge, the force falling 10 (1 - e^-t/tau) there
     tau, n = 0.03, np.arange(12) * H
     assert s1["lookahead"] == pytest.approx(-np.sum(10 * (1 - np.exp(-n / tau))) / 25, rel=0.05)
     assert s2["cause"] is None and s2["lookahead"] == 0.0  # the last step: no next edge
     s = FS.summary([s1, s2])
-    assert (s["settled"], s["settled_before_edge"], s["causes"]["next edge"]) == (1, 2, 1)
+    assert (s["settled"], s["settled_centred"]) == (2, 1)
 
 
 def test_the_scene_causes_account_for_every_late_step():
@@ -100,12 +101,12 @@ def test_cli_bad_seeds():
     assert e.value.code == 2
 
 
-def test_scene_the_next_edge_shifts_the_last_sample_and_costs_the_tail_free_steps():
-    """4.2 static, the scene's seed, velocity-aided observer: the force's answer to the next edge moves the
-    last smoothed sample of every step that a same-contact edge ends by 0.1-0.25 N toward the next command
-    (half the 2 % band of the 10 N steps or more); with the model stiffness nearer the scene's system
-    stiffness (x 0.9, the tail gone: median <= 0.31 s) the steps the metric loses are all of that cause and
-    all settle with the mean kept before the edge (README "Fidelity", aob.md section 12)."""
+def test_scene_the_next_edge_shifted_the_last_sample_and_cost_the_tail_free_steps():
+    """4.2 static, the scene's seed, velocity-aided observer: the force's answer to the next edge moves a
+    centred 50 ms mean at the last sample of every step that a same-contact edge ends by 0.1-0.25 N toward the
+    next command (half the 2 % band of the 10 N steps or more); with the model stiffness nearer the scene's
+    system stiffness (x 0.9, the tail gone) all 12 steps settle under the metric (median <= 0.31 s), while a
+    centred mean would have lost some of them (README "Fidelity", aob.md section 12)."""
     base = (F._compensate, F._extract, F._command_aware, F._velocity_aided)
     for mods in (base, base + (F._stiffness_scale(0.9),)):
         r = FS.run_steps(scenes=("paper_4_2_static",), seeds=(2,), mods=mods)["paper_4_2_static"]
@@ -114,5 +115,5 @@ def test_scene_the_next_edge_shifts_the_last_sample_and_costs_the_tail_free_step
         for s in followed:
             assert 0.1 <= -np.sign(s["to"] - s["from"]) * s["lookahead"] <= 0.25, s
     sm = r["summary"]
-    assert sm["settled_before_edge"] == 12 and sm["median_before_edge"] <= 0.31
-    assert sm["causes"]["next edge"] >= 2 and sm["settled"] + sm["causes"]["next edge"] == 12
+    assert sm["settled"] == 12 and sm["median"] <= 0.31
+    assert sm["settled_centred"] <= 10

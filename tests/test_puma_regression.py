@@ -32,7 +32,9 @@ def _metrics(name, noise):
         for s in d["sensors"].values():
             s["noise_variance"] = 0.0
             s["sliding_variance"] = 0.0
-    return compute_metrics(run_scenario(parse_scenario(d, SC / f"{name}.toml")).log)
+    # the reference's metrics were read with the centred 50 ms mean (before a step's segment was smoothed
+    # from its own samples only): the same reading here, since this compares the simulation, not the metric
+    return compute_metrics(run_scenario(parse_scenario(d, SC / f"{name}.toml")).log, within_segment=False)
 
 
 @pytest.mark.parametrize("name", ["paper_4_1", "paper_4_2_static", "paper_4_2_moving"])

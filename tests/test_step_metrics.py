@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from multicontact.metrics import FOLLOW_FRAC, MAX_BAND_FRAC, SMOOTH_SAMPLES, smooth, step_metrics
+from multicontact.metrics import FOLLOW_FRAC, MAX_BAND_FRAC, SMOOTH_SAMPLES, smooth, smooth_until, step_metrics
 
 H = 0.002
 N0, N1 = 500, 1000  # pre-step samples, step segment samples (1 s, 2 s)
@@ -102,6 +102,22 @@ def test_smooth_is_a_centred_moving_average():
     assert y[49 - SMOOTH_SAMPLES // 2] == 0.0 and y[50 + SMOOTH_SAMPLES // 2] == 1.0
     assert y[49] == pytest.approx(12 / 25) and y[50] == pytest.approx(13 / 25)
     np.testing.assert_allclose(smooth(np.full(80, 3.0)), 3.0)
+
+
+def test_a_segment_is_smoothed_from_its_own_samples():
+    # a step is judged before the next edge: the segment's smoothed force reads no sample from i1 on (the
+    # centred mean's window shrinks there, as at a log's end), and inside it equals the centred mean
+    rng = np.random.default_rng(1)
+    x = rng.standard_normal(400)
+    i0, i1 = 100, 300
+    a = smooth_until(x, i0, i1)
+    y = x.copy()
+    y[i1:] += 100.0  # the answer to the next command
+    np.testing.assert_array_equal(a, smooth_until(y, i0, i1))
+    h = SMOOTH_SAMPLES // 2
+    np.testing.assert_allclose(a[: i1 - i0 - h], smooth(x)[i0:i1 - h], rtol=0, atol=1e-12)
+    assert a[-1] == pytest.approx(np.mean(x[i1 - 1 - h:i1]))
+    assert abs(smooth(y)[i1 - 1] - a[-1]) > 40  # the centred mean reached into it
 
 
 def test_a_life_cycle_events_window_ends_at_the_next_event():

@@ -11,12 +11,6 @@ band                the pre-edge band (3 sigma of the 0.3 s before the edge) is 
                     step: the step cannot count, whatever it does (``pre_trend``: the part of
                     that window's std that is a straight line, i.e. the previous step's mean
                     still moving, against the part that is ripple)
-next edge           unsettled only through the metric's smoothing at the step's end: the centred 50 ms mean
-                    of the last samples reaches SMOOTH_SAMPLES // 2 samples (24 ms) past the next edge, where
-                    the force already answers the next command (a loop that follows the 0.23 s design moves
-                    1.0-1.25 N there, a shift of 0.16-0.2 N, the whole 2 % band of a 10 N step); with the
-                    mean kept to the samples before that edge the step settles (``lookahead``: that
-                    shift of the last sample [N]; ``settled_before_edge``: the settling time then)
 never               the force is not inside the band before the next edge
 drift               at the last exit the slow mean (median over SLOW_WINDOW, 0.2 s, centred) of
                     the force error is larger than the remainder: the mean was off the command there (not
@@ -42,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from multicontact.metrics import PRE_STEP_WINDOW, SMOOTH_SAMPLES, smooth, step_edges, step_metrics
+from multicontact.metrics import PRE_STEP_WINDOW, SMOOTH_SAMPLES, smooth, smooth_until, step_edges, step_metrics
 
 LATE_AFTER = 0.30   # [s] the issue's median goal: a step settled later is "late"
 SLOW_WINDOW = 0.2   # [s] centred median that is the force's "slow mean" at the last exit
@@ -52,7 +46,7 @@ SLIP_WINDOW = 0.1   # [s] a slip this long before the excursion's peak counts as
 COUPLING_WINDOW = 0.5  # [s]
 HOLD_FROM = 0.3     # [s] the hold's mean offset is read from this long after the edge
 JOINTS = (0, 1, 2)  # the PUMA's big joints (joint 4 is a motion task, 5 vibrates with the noise, 6 carries nothing)
-CAUSES = ("band", "next edge", "never", "drift", "stick-slip", "ripple", "coupling")
+CAUSES = ("band", "never", "drift", "stick-slip", "ripple", "coupling")
 
 
 def _slip_events(qd: np.ndarray, dt: float) -> np.ndarray:
@@ -91,7 +85,8 @@ def step_causes(L: dict) -> list[dict]:
     fd, ft = np.asarray(L["f_desired"], float), np.asarray(L["f_true"], float)
     ph = np.asarray(L["active_state"], float)
     names = [str(x) for x in L["contact_names"]]
-    fs = np.column_stack([smooth(ft[:, j]) for j in range(ft.shape[1])])
+    fs0 = np.column_stack([smooth(ft[:, j]) for j in range(ft.shape[1])])  # centred (for the comparison)
+    fs = fs0.copy()  # each step's segment replaced by the metric's smoothing below
     ev = _slip_events(np.asarray(L["qd"], float), dt)
     edges_of = [step_edges(t, fd[:, j]) for j in range(fd.shape[1])]
     all_edges = sorted({e for es in edges_of for e in es})
@@ -105,13 +100,12 @@ def step_causes(L: dict) -> list[dict]:
             if b - a < 10:
                 continue
             p0 = max(prev, a - npre)
+            # the metric's: the segment smoothed up to the next edge, not past it (metrics.smooth_until);
+            # beside it, what a centred 50 ms mean read there (the metric until the fix: 24 ms into the
+            # answer to the next command; ``lookahead``: its shift of the last sample)
+            fs[p0:b, j] = smooth_until(ft[:, j], p0, b)
+            s_centred = step_metrics(t, fd[:, j], fs0[:, j], a, b, p0)
             s = step_metrics(t, fd[:, j], fs[:, j], a, b, p0)
-            # the same step with the 50 ms mean of its last samples kept to the samples before the next
-            # edge (the metric's centred mean reaches past it): only the "next edge" cause reads it
-            cut = smooth(ft[max(0, p0 - SMOOTH_SAMPLES):b, j])[-(b - p0):]
-            fc = fs[:, j].copy()
-            fc[p0:b] = cut
-            s_cut = step_metrics(t, fd[:, j], fc, a, b, p0)
             cmd, band = s["to"], s["band"]
             e = fs[a:b, j] - cmd
             inside = np.abs(e) <= band
@@ -124,8 +118,8 @@ def step_causes(L: dict) -> list[dict]:
                  "first_in": float(np.argmax(inside) * dt) if inside.any() else None,
                  "last_exit": None, "cause": None, "joint": None, "drift": float("nan"), "ripple": float("nan"),
                  "pre_trend": float(np.std(line) / tot) if tot > 0 else 0.0,
-                 "lookahead": float(fs[b - 1, j] - fc[b - 1]),
-                 "settled_before_edge": s_cut["settling_time_command"],
+                 "lookahead": float(fs0[b - 1, j] - fs[b - 1, j]),
+                 "settled_centred": s_centred["settling_time_command"],
                  "offset": float(np.mean(e[nhold:])) if b - a > nhold else float("nan"),
                  "p_hat_mean": float(np.mean(ph[a + nhold:b, j])) if b - a > nhold else float("nan"),
                  "p_hat_std": float(np.std(ph[a + nhold:b, j])) if b - a > nhold else float("nan")}
@@ -138,10 +132,6 @@ def step_causes(L: dict) -> list[dict]:
                 continue
             if s["band_pct"] > 100.0 * 0.05 + 1e-9:
                 r["cause"] = "band"
-                continue
-            tc = s_cut["settling_time_command"]
-            if tc is not None and (ts is None or tc < ts):
-                r["cause"] = "next edge"
                 continue
             if not inside.any():
                 r["cause"] = "never"
@@ -171,12 +161,13 @@ def step_causes(L: dict) -> list[dict]:
 def summary(steps: list[dict], base_rates=()) -> dict:
     """Counts over ``steps`` (step_causes' dicts of several runs): steps, settled within LATE_AFTER, late,
     unsettled, per cause the number of late or unsettled steps, the median settling time of the settled ones,
-    the mean |offset| over the hold, the mean base rate of the slip test; and the steps that settle with the
-    smoothing kept before the next edge, their median, and the mean |shift| of the last sample by it."""
+    the mean |offset| over the hold, the mean base rate of the slip test; and the steps that a centred 50 ms
+    mean would have settled (reaching past the next edge), their median, and the mean |shift| of the last
+    sample by it."""
     ts = [s["settling_time_command"] for s in steps if s["settling_time_command"] is not None]
-    tc = [s["settled_before_edge"] for s in steps if s["settled_before_edge"] is not None]
+    tc = [s["settled_centred"] for s in steps if s["settled_centred"] is not None]
     return {"steps": len(steps), "settled": len(ts), "fast": sum(t <= LATE_AFTER for t in ts),
-            "settled_before_edge": len(tc), "median_before_edge": float(np.median(tc)) if tc else float("nan"),
+            "settled_centred": len(tc), "median_centred": float(np.median(tc)) if tc else float("nan"),
             "lookahead": float(np.mean([abs(s["lookahead"]) for s in steps])),
             "late": sum(t > LATE_AFTER for t in ts), "unsettled": len(steps) - len(ts),
             "median": float(np.median(ts)) if ts else float("nan"),
@@ -216,22 +207,22 @@ def run_steps(scenes=("paper_4_2_static", "paper_4_2_moving"), seeds=range(1, 7)
 
 
 def markdown(res: dict, per_step: bool = False) -> str:
-    head = ("| scene | steps | settled <= 0.30 s | late | unsettled | median [s] | band | next edge | never | drift | "
-            "stick-slip (joints 1/2/3) [base rate] | ripple | coupling | mean abs hold offset [N] | settled, smoothing "
-            "before the next edge (median [s]) | mean abs shift of the last sample [N] |")
-    lines = [head, "|" + "---|" * 16]
+    head = ("| scene | steps | settled <= 0.30 s | late | unsettled | median [s] | band | never | drift | "
+            "stick-slip (joints 1/2/3) [base rate] | ripple | coupling | mean abs hold offset [N] | settled with a "
+            "centred mean past the next edge (median [s]) | mean abs shift of the last sample by it [N] |")
+    lines = [head, "|" + "---|" * 15]
     for name, r in res.items():
         s = r["summary"]
         c, jt = s["causes"], s["joints"]
         lines.append(f"| {name} | {s['steps']} | {s['fast']} | {s['late']} | {s['unsettled']} | {s['median']:.2f} | "
-                     f"{c['band']} | {c['next edge']} | {c['never']} | {c['drift']} | {c['stick-slip']} "
+                     f"{c['band']} | {c['never']} | {c['drift']} | {c['stick-slip']} "
                      f"({jt[1]}/{jt[2]}/{jt[3]}) [{100 * s['base_rate']:.0f} %] | {c['ripple']} | {c['coupling']} | "
-                     f"{s['offset']:.3f} | {s['settled_before_edge']} ({s['median_before_edge']:.2f}) | "
+                     f"{s['offset']:.3f} | {s['settled_centred']} ({s['median_centred']:.2f}) | "
                      f"{s['lookahead']:.3f} |")
     if per_step:
         lines += ["", "| scene | seed | contact | t [s] | band [%] | first in [s] | settled [s] | last exit [s] | cause | "
                   "drift / ripple at the exit [N] | hold offset [N] | p_hat mean / std | shift of the last sample [N] | "
-                  "settled before the next edge [s] |", "|" + "---|" * 14]
+                  "settled with the centred mean [s] |", "|" + "---|" * 14]
         f = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         for name, r in res.items():
             for s in r["steps"]:
@@ -242,5 +233,5 @@ def markdown(res: dict, per_step: bool = False) -> str:
                              f"{f(s['first_in'])} | {f(s['settling_time_command'])} | {f(s['last_exit'])} | {cause} | "
                              f"{s['drift']:+.2f} / {s['ripple']:+.2f} | {s['offset']:+.3f} | "
                              f"{s['p_hat_mean']:+.3f} / {s['p_hat_std']:.3f} | {s['lookahead']:+.3f} | "
-                             f"{f(s['settled_before_edge'])} |")
+                             f"{f(s['settled_centred'])} |")
     return "\n".join(lines) + "\n"

@@ -5,7 +5,8 @@ normal, noise free) smoothed by a centred 50 ms moving average (SMOOTH_SAMPLES):
 turns the sensor noise into a ripple on the true force.
 
 Per step of a contact's force command (an edge of its square wave; the segment runs to the
-next command edge of any contact):
+next command edge of any contact; the segment's smoothed force reads no sample past that edge,
+``smooth_until``: a step is judged before the next edge, not on the answer to the next command):
   settling_time  last time |f - f_final| leaves the band (f_final = mean of the segment's last
                  30 %).  band = max(2 % of |step|, 3 std of f over the PRE-STEP window: the
                  steady state of the previous level, PRE_STEP_WINDOW before the edge, cut at
@@ -121,6 +122,14 @@ def smooth(x, n=SMOOTH_SAMPLES):
     return (c[hi] - c[lo]) / (hi - lo)
 
 
+def smooth_until(x, i0, i1, n=SMOOTH_SAMPLES):
+    """``smooth`` of x over the samples [i0, i1) that reads no sample from i1 on: a step is judged
+    before the next edge, and a centred mean at its last samples would reach 24 ms into the answer
+    to the next command (its shrinking window there, as at a log's end)."""
+    lo = max(0, i0 - n)
+    return smooth(np.asarray(x[lo:i1], float), n)[i0 - lo:]
+
+
 def _settling(t, seg, i0, target, band, max_band):
     """Time after sample i0 from which the segment stays within band of target; None if the band
     exceeds max_band or the segment leaves it at its last sample."""
@@ -172,7 +181,10 @@ def _path(p):
     return float(np.sum(np.linalg.norm(np.diff(ps, axis=0), axis=1)))
 
 
-def compute_metrics(L: dict) -> dict:
+def compute_metrics(L: dict, within_segment: bool = True) -> dict:
+    """The metrics of a log (module doc). ``within_segment`` False: a step's smoothed force is the centred
+    mean of the whole log, reaching 24 ms past the next edge (the metric until 2026-12-16; only for
+    comparing with reference data read that way, tests/test_puma_regression.py)."""
     t = L["t"]
     if len(t) < 2:
         raise InvalidLog("log too short to compute metrics")
@@ -185,7 +197,6 @@ def compute_metrics(L: dict) -> dict:
     names = [str(x) for x in L["contact_names"]]
     fd, ft, fm = L["f_desired"], L["f_true"], L["f_measured"]
     fs = np.column_stack([smooth(ft[:, j]) for j in range(ft.shape[1])])
-    err_s = fs - fd
     moving = L["moving"].astype(bool)
     ts_design = L["designed_settling_time"]
     dt = t[1] - t[0]
@@ -211,13 +222,20 @@ def compute_metrics(L: dict) -> dict:
             prev = max(e for e in bounds if e < a)
             if b - a < 10:
                 continue
-            s = step_metrics(t, fd[:, j], fs[:, j], a, b, max(prev, a - npre))
+            p0 = max(prev, a - npre)
+            fsj = fs[:, j].copy()  # the segment smoothed up to its end, not past the next edge
+            if within_segment:
+                fsj[p0:b] = smooth_until(ft[:, j], p0, b)
+            s = step_metrics(t, fd[:, j], fsj, a, b, p0)
             tail = slice(a + int(0.7 * (b - a)), b)
             s["ss_error_measured"] = float(np.mean(fm[tail, j] - fd[tail, j]))
             w1 = min(a + win, b)
             w0 = max(prev, a - nbase)
-            s["coupling_peak"] = {o: float(np.max(np.abs(err_s[a:w1, k] - np.mean(err_s[w0:a, k]))))
-                                  for k, o in enumerate(names) if k != j}
+            s["coupling_peak"] = {}
+            for k, o in enumerate(names):
+                if k != j:  # the other's force error from the baseline's start to the cut, not past it
+                    e = (smooth_until(ft[:, k], w0, w1) if within_segment else fs[w0:w1, k]) - fd[w0:w1, k]
+                    s["coupling_peak"][o] = float(np.max(np.abs(e[a - w0:] - np.mean(e[:a - w0]))))
             s["designed_settling_time"] = float(ts_design[j])
             steps.append(s)
         c = {"steps": steps, "unsettled": sum(s["settling_time"] is None for s in steps)}
