@@ -335,7 +335,7 @@ def main(argv=None) -> int:
                     help=f"shipped scenario name or TOML path (default {DEFAULT_SCENARIO})")
     ap.add_argument("--duration", type=number(positive=True, unit="seconds"), default=None, help="simulated time per variant [s] "
                     "(default: the scenario's)")
-    ap.add_argument("--out", type=Path, default=None, help="also write the table to this markdown file")
+    ap.add_argument("-o", "--out", type=Path, default=None, help="also write the table to this markdown file")
     a = ap.parse_args(argv)
     from multicontact.scenario import ScenarioError
     t0 = time.perf_counter()

@@ -238,11 +238,13 @@ def _seeds(text: str) -> range:
 def main(argv=None) -> int:
     ap = Parser(prog="multicontact fidelity",
                 description="The paper's experiments under the paper's law and with each remedy of the Fidelity "
-                            "issue (joint friction compensation, friction extraction, stiffness estimation), against "
-                            "the issue's goals.")
+                            "issue added in turn (the variants of multicontact.fidelity.VARIANTS: joint friction "
+                            "compensation, friction extraction, stiffness estimation, tangential friction "
+                            "compensation, the command-aware observer and friction compensation, the velocity-aided "
+                            "observer), against the issue's goals.")
     ap.add_argument("--duration", type=number(positive=True, unit="seconds"), default=None,
                     help="simulated time per run [s] (default: each scenario's; goals are judged only then)")
-    ap.add_argument("--out", type=Path, default=None, help="also write the table to this markdown file")
+    ap.add_argument("-o", "--out", type=Path, default=None, help="also write the table to this markdown file")
     ap.add_argument("--steps", action="store_true", help="instead: why each step of 4.2 static / moving settles late "
                     "or not at all (multicontact.fidelity_steps), per cause")
     ap.add_argument("--seeds", type=_seeds, default=range(1, 7), help="--steps: noise seeds, FIRST-LAST (default 1-6)")
