@@ -5,7 +5,8 @@ and a PI run 5000 cycles of dropouts, absurd readings, spikes, sustained jumps, 
 readings, recoveries, velocity-bounded and externally limited commands, the first AOB with the
 command-aware q_p (raised at the command's edges); a third controller, an
 AOB with the on-line stiffness estimate, re-designs itself on the way and falls back to its nominal
-model when the faulty readings stop fitting the spring (issue 11)."""
+model when the faulty readings stop fitting the spring (issue 11); a fourth, the velocity-aided AOB, takes its
+velocity measurement's stiffness from that estimate (aob.md section 13)."""
 import shutil
 import subprocess
 import sys
@@ -39,4 +40,4 @@ def test_force_controllers_allocate_nothing_under_faults(tmp_path):
     assert out.returncode == 0, out.stdout + out.stderr
     assert "OK: zero heap allocations per cycle" in out.stdout
     lines = [l for l in out.stdout.splitlines() if "cycles" in l]
-    assert len(lines) == 3 and all(" 0 heap allocations" in l for l in lines)
+    assert len(lines) == 4 and all(" 0 heap allocations" in l for l in lines)

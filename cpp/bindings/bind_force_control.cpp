@@ -192,7 +192,15 @@ void bind_force_control(nb::module_& m) {
       .def_rw("edge_time", &AobParams::edge_time, "decay time constant of the raised q_p [s]")
       .def_rw("edge_min", &AobParams::edge_min, "command change in one cycle that raises q_p in full [N] (NaN: 3 sqrt(R_init)); smaller in proportion")
       .def_rw("velocity_variance", &AobParams::velocity_variance,
-              "variance of the normal velocity as a measurement of f_dot / k_s [(m/s)^2] (NaN: off)");
+              "variance of the normal velocity as a measurement of f_dot / k_s [(m/s)^2] (NaN: off)")
+      .def_rw("velocity_stiffness", &AobParams::velocity_stiffness,
+              "the velocity measurement's k_v from the on-line stiffness estimate (no re-design)")
+      .def_rw("velocity_stiffness_time", &AobParams::velocity_stiffness_time,
+              "low-pass time constant of k_v over the estimator's updated cycles [s]")
+      .def_rw("velocity_stiffness_confidence", &AobParams::velocity_stiffness_confidence,
+              "largest relative standard deviation of the estimate that moves k_v")
+      .def_rw("velocity_stiffness_range", &AobParams::velocity_stiffness_range,
+              "bounds of k_v as fractions of the nominal k_s");
 
   nb::class_<Aob, ForceController>(
       m, "Aob",
@@ -214,6 +222,8 @@ void bind_force_control(nb::module_& m) {
                    "on-line stiffness estimate [N/m] (NaN when estimation is off)")
       .def_prop_ro("stiffness_stddev", &Aob::stiffnessStddev,
                    "standard deviation of the stiffness estimate [N/m] (NaN when off)")
+      .def_prop_ro("velocity_stiffness", &Aob::velocityStiffness,
+                   "k_v of the velocity measurement v = f_dot / k_v [N/m]")
       .def_prop_ro("nominal_stiffness", &Aob::nominalStiffness,
                    "the nominal k_s (constructor / set_model_stiffness): the stiffness estimate's fallback")
       .def_prop_ro("stiffness_residual", [](const Aob& a) { return a.stiffnessEstimator().residual(); },

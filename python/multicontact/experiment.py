@@ -141,6 +141,8 @@ class Experiment:
                             kw["edge_time"] = c.observer_edge_time
                     if c.observer_velocity_variance is not None:  # velocity-aided observer (aob.md sec. 12)
                         kw["velocity_variance"] = c.observer_velocity_variance
+                        if c.observer_velocity_stiffness == "estimated":  # its k_s from the estimate (sec. 13)
+                            kw["velocity_stiffness"] = True
                     if c.stiffness_estimation:
                         kw["stiffness_estimation"] = (True if c.stiffness_range is None else
                                                       {"k_min": c.stiffness_range[0], "k_max": c.stiffness_range[1]})

@@ -112,6 +112,21 @@ def _velocity_aided(d):
         c["observer_velocity_variance"] = VELOCITY_VARIANCE
 
 
+VELOCITY_STIFFNESS = "estimated"
+
+
+def _velocity_stiffness_as(mode: str):
+    """every contact's ``observer_velocity_stiffness = mode``"""
+    def mod(d):
+        for c in d.get("contacts", []):
+            c["observer_velocity_stiffness"] = mode
+    return mod
+
+
+def _velocity_stiffness(d):
+    _velocity_stiffness_as(VELOCITY_STIFFNESS)(d)
+
+
 def _stiffness_scale(scale: float):
     """every contact's model_stiffness x ``scale`` (fidelity --steps --stiffness-scale: a diagnostic)"""
     def mod(d):
@@ -135,6 +150,8 @@ VARIANTS = [
     ("extraction + command-aware observer", (_compensate, _extract, _command_aware)),
     ("... + command-aware friction compensation", (_compensate, _extract, _command_aware, _command_aware_friction)),
     ("extraction + command-aware + velocity-aided observer", (_compensate, _extract, _command_aware, _velocity_aided)),
+    ("... + estimated stiffness in the velocity aid", (_compensate, _extract, _command_aware, _velocity_aided,
+                                                       _velocity_stiffness)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
@@ -249,6 +266,9 @@ def main(argv=None) -> int:
                     "or not at all (multicontact.fidelity_steps), per cause")
     ap.add_argument("--seeds", type=_seeds, default=range(1, 7), help="--steps: noise seeds, FIRST-LAST (default 1-6)")
     ap.add_argument("--velocity-aided", action="store_true", help="--steps: the velocity-aided observer's variant")
+    ap.add_argument("--velocity-stiffness", choices=("model", "estimated"), default="model",
+                    help="--steps (with --velocity-aided): the velocity measurement's stiffness (the scenario key "
+                    "observer_velocity_stiffness)")
     ap.add_argument("--stiffness-scale", type=number(positive=True, unit=""), default=None,
                     help="--steps: every contact's model stiffness times this (a diagnostic)")
     ap.add_argument("--per-step", action="store_true", help="--steps: also one row per step")
@@ -256,7 +276,10 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     if a.steps:
         from multicontact import fidelity_steps as FS
+        if a.velocity_stiffness != "model" and not a.velocity_aided:
+            ap.error("--velocity-stiffness needs --velocity-aided")
         mods = (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ()) + \
+            ((_velocity_stiffness_as(a.velocity_stiffness),) if a.velocity_stiffness != "model" else ()) + \
             ((_stiffness_scale(a.stiffness_scale),) if a.stiffness_scale is not None else ())
         text = FS.markdown(FS.run_steps(seeds=a.seeds, mods=mods, progress=sys.stderr), per_step=a.per_step)
         sys.stdout.write(text)

@@ -283,6 +283,10 @@ CONTACT = _keys(
     Key("observer_velocity_variance", "number", None, "(m/s)^2", "AOB: velocity-aided observer, the variance of "
         "the contact's normal velocity (from the joint encoders) as a measurement of f_dot / k_s (aob.md section 12)",
         positive=True),
+    Key("observer_velocity_stiffness", "choice", "model", choices=("model", "estimated"),
+        doc="observer_velocity_variance: the stiffness k_v of the velocity measurement v = f_dot / k_v: "
+        "model_stiffness, or the on-line estimate (trusted and confident only, low-passed, within 0.5-2x "
+        "model_stiffness; the gains stay the design's) (aob.md section 13)"),
     Key("stiffness_estimation", "bool", False, doc="AOB: estimate the environment's stiffness on line and "
         "re-design the gains as it changes (aob.md section 10)"),
     Key("stiffness_range", "vector", None, "N/m", "stiffness_estimation: [k_min, k_max] (default: the "
@@ -806,6 +810,9 @@ def _check_cross(sc: Scenario) -> None:
         if c.observer_velocity_variance is not None and c.controller != "aob":
             raise ScenarioError(f, f"{key}.observer_velocity_variance", f"only with controller = \"aob\" (got "
                                 f"{c.controller!r})")
+        if c.observer_velocity_stiffness != "model":
+            if c.observer_velocity_variance is None:
+                raise ScenarioError(f, f"{key}.observer_velocity_stiffness", "only with observer_velocity_variance")
         if c.observer_edge_time is not None:
             if c.observer_edge_q is None:
                 raise ScenarioError(f, f"{key}.observer_edge_time", "only with observer_edge_q")

@@ -52,10 +52,16 @@ int main() {
   AobParams ps = aobDesign(0.23, 3000.0, 0.002);
   ps.stiffness.enabled = true;
   Aob aob_k(ps);
-  ForceController* ctrls[3] = {&aob, &pi, &aob_k};
-  const char* names[3] = {"AOB (gate, stuck, dropout, recovery, velocity bound, velocity aid)", "PI (stuck, dropout)",
-                          "AOB (stiffness estimation and re-design, faults)"};
-  for (int i = 0; i < 3; ++i) {
+  // the velocity aid with its k_v from the estimate (aob.md sec. 13), the same crude plant
+  AobParams pv = aobDesign(0.23, 3000.0, 0.002);
+  pv.velocity_variance = 1e-6;
+  pv.velocity_stiffness = true;
+  Aob aob_v(pv);
+  ForceController* ctrls[4] = {&aob, &pi, &aob_k, &aob_v};
+  const char* names[4] = {"AOB (gate, stuck, dropout, recovery, velocity bound, velocity aid)", "PI (stuck, dropout)",
+                          "AOB (stiffness estimation and re-design, faults)",
+                          "AOB (velocity aid with the estimated stiffness, faults)"};
+  for (int i = 0; i < 4; ++i) {
     ForceController& c = *ctrls[i];
     double f = 10.0, v = 0.0, checksum = 0.0;
     long faults = 0, raised = 0;
@@ -71,7 +77,7 @@ int main() {
           u *= 0.5;
         }
         if (k % 777 == 0) c.setAppliedCommand(std::nan(""));
-        if (i == 2 && k % 1000 == 650) v = std::nan("");  // a broken velocity reading
+        if (i >= 2 && k % 1000 == 650) v = std::nan("");  // a broken velocity reading
         faults += c.sensorFaults() != 0;
         if (i == 0 && k % 700 == 0 && k > 0) raised += aob.activeWeight() > pa.Q(3);  // the edge raised q_p
         checksum += u + c.forceEstimate();
@@ -107,6 +113,12 @@ int main() {
   // counts restart at reset: both paths within the last 2500 cycles
   if (aob_k.counts().redesigned == 0 || aob_k.counts().fallbacks == 0) {
     std::printf("the re-design or the fallback path was not exercised\n");
+    ++failures;
+  }
+  std::printf("AOB with the estimated stiffness in the velocity aid: k_v %.0f N/m (model %.0f N/m)\n",
+              aob_v.velocityStiffness(), aob_v.modelStiffness());
+  if (aob_v.velocityStiffness() == 3000.0) {
+    std::printf("the velocity stiffness never moved\n");
     ++failures;
   }
   std::printf(failures ? "FAILED\n" : "OK: zero heap allocations per cycle\n");

@@ -167,6 +167,17 @@ void Aob::build() {
   edge_decay_ = std::exp(-p_.h / p_.edge_time);
   if (!std::isnan(p_.velocity_variance) && !(std::isfinite(p_.velocity_variance) && p_.velocity_variance > 0.0))
     bad("velocity_variance must be finite and > 0 (NaN: off; got " + num(p_.velocity_variance) + ")");
+  if (p_.velocity_stiffness) {
+    if (std::isnan(p_.velocity_variance)) bad("velocity_stiffness needs velocity_variance (the velocity-aided observer)");
+    if (!std::isfinite(p_.velocity_stiffness_time) || p_.velocity_stiffness_time < p_.h)
+      bad("velocity_stiffness_time must be finite and >= h (got " + num(p_.velocity_stiffness_time) + ")");
+    if (!std::isfinite(p_.velocity_stiffness_confidence) || p_.velocity_stiffness_confidence <= 0.0)
+      bad("velocity_stiffness_confidence must be finite and > 0 (got " + num(p_.velocity_stiffness_confidence) + ")");
+    const Eigen::Vector2d& b = p_.velocity_stiffness_range;
+    if (!b.allFinite() || !(b(0) > 0.0) || !(b(0) <= 1.0) || !(b(1) >= 1.0))
+      bad("velocity_stiffness_range must satisfy 0 < [0] <= 1 <= [1] (got [" + num(b(0)) + ", " + num(b(1)) + "])");
+  }
+  k_v_alpha_ = 1.0 - std::exp(-p_.h / p_.velocity_stiffness_time);
 
   // Nominal closed loop must be stable.
   const Eigen::MatrixXd Acl = Phi_d - Gam_d * p_.L.transpose();
@@ -213,6 +224,7 @@ void Aob::setModelStiffness(double ks) {
   if (!std::isfinite(ks) || ks <= 0.0) bad("stiffness ks must be finite and > 0 (got " + num(ks) + ")");
   applyStiffness(ks);
   ks_nominal_ = ks;
+  k_v_ = ks;
 }
 
 void Aob::applyStiffness(double ks) {
@@ -239,11 +251,11 @@ void Aob::applyStiffness(double ks) {
 }
 
 double Aob::stiffnessEstimate() const {
-  return p_.stiffness.enabled ? est_.estimate() : std::numeric_limits<double>::quiet_NaN();
+  return p_.stiffness.enabled || p_.velocity_stiffness ? est_.estimate() : std::numeric_limits<double>::quiet_NaN();
 }
 
 double Aob::stiffnessStddev() const {
-  return p_.stiffness.enabled ? est_.stddev() : std::numeric_limits<double>::quiet_NaN();
+  return p_.stiffness.enabled || p_.velocity_stiffness ? est_.stddev() : std::numeric_limits<double>::quiet_NaN();
 }
 
 void Aob::reset(double f_measured) {
@@ -260,6 +272,7 @@ void Aob::reset(double f_measured) {
   sumsq_ = y1_ = y2_ = mean_ = m2_ = 0.0;
   n_hist_ = 0;
   est_.reset(x_(0), p_.ks);
+  k_v_ = ks_nominal_;
   R_ = std::max(p_.R_init, p_.R_floor);
   status_ = ForceStatus::Ok;
   faults_ = kSensorPlausible;
@@ -482,7 +495,7 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
   // stiffness estimate); it carries the force's rate without the force sensor's noise, so f_dot and
   // the active state are no longer inferred from the readings' noisy curvature
   if (!std::isnan(p_.velocity_variance) && std::isfinite(v_normal)) {
-    const double c = 1.0 / p_.ks;
+    const double c = 1.0 / (p_.velocity_stiffness ? k_v_ : p_.ks);
     const Eigen::Vector4d Pc = P_.col(1) * c;
     const double S = c * Pc(1) + p_.velocity_variance;
     const Eigen::Vector4d Kv = Pc / S;
@@ -495,7 +508,7 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
   // this cycle's force estimate (loaded contact); re-design once the estimate is off the
   // model by more than redesign_fraction and by more than `significance` standard
   // deviations; while the data do not fit the spring: the nominal model
-  if (p_.stiffness.enabled) {
+  if (p_.stiffness.enabled || p_.velocity_stiffness) {
     // while the variance window fills, R_init is a guess: the regression weighs the readings
     // by at least the variance of the samples the window has (a too small R makes it
     // over-confident: 4.1's sliding noise is 100 N^2, R_init 1 N^2), from the gate's warm-up on
@@ -505,9 +518,18 @@ ForceStatus Aob::update(double y, double f_desired, double v_normal, double& u) 
       r_known = count_ >= static_cast<std::size_t>(kAobGateWarmup);
       if (r_known) R_est = std::max(R_, windowVariance());
     }
-    est_.update(y, correct && faults_ == kSensorPlausible && r_known, v_normal, R_est, x_(0));
+    const bool updated = est_.update(y, correct && faults_ == kSensorPlausible && r_known, v_normal, R_est, x_(0));
     const double k = est_.estimate(), dk = std::abs(k - p_.ks);
-    if (!est_.trusted()) {
+    // the velocity measurement's k_v (sec. 13): only from a fresh, trusted and confident estimate,
+    // low-passed (one step's data do not swing it) and bounded around the nominal model
+    if (p_.velocity_stiffness && updated && est_.trusted() &&
+        est_.stddev() <= p_.velocity_stiffness_confidence * k) {
+      const double lo = p_.velocity_stiffness_range(0) * ks_nominal_, hi = p_.velocity_stiffness_range(1) * ks_nominal_;
+      k_v_ += k_v_alpha_ * (std::min(std::max(k, lo), hi) - k_v_);
+    }
+    if (!p_.stiffness.enabled) {
+      // no re-design: the design keeps the nominal model
+    } else if (!est_.trusted()) {
       if (p_.ks != ks_nominal_) {
         const double s = p_.ks / ks_nominal_;
         applyStiffness(ks_nominal_);

@@ -37,6 +37,9 @@ PLAUSIBILITY_KEYS = ("gate", "gate_floor", "gate_accept", "stuck_samples", "max_
 COMMAND_AWARE_KEYS = ("q_p_edge", "edge_time", "edge_min")
 #: The velocity-aided observer of AobParams (aob.md section 12): v_normal as a measurement of f_dot / k_s.
 VELOCITY_KEYS = ("velocity_variance",)
+#: Its measurement's stiffness from the on-line estimate (aob.md section 13), set on AobParams after construction.
+VELOCITY_STIFFNESS_KEYS = ("velocity_stiffness", "velocity_stiffness_time", "velocity_stiffness_confidence",
+                           "velocity_stiffness_range")
 #: The on-line variance estimators (aob.md sections 3 and 9); the first is the default.
 VARIANCE_ESTIMATORS = ("differences", "readings")
 #: The options of the on-line stiffness estimation (StiffnessEstimatorParams, aob.md section 10).
@@ -254,7 +257,7 @@ def aob_params(design: AobDesign, Q: Sequence[float] = DEFAULT_Q, window: int = 
     ``plausibility``: the sensor checks and bounds of AobParams (gate, gate_floor,
     gate_accept, stuck_samples, max_abs_reading, v_max, v_time; aob.md section 8) and the
     command-aware process noise (q_p_edge, edge_time, edge_min; section 11) and the velocity-aided
-    observer (velocity_variance; section 12)."""
+    observer (velocity_variance; section 12; its k_s from the estimate: VELOCITY_STIFFNESS_KEYS, section 13)."""
     q = [float(x) for x in Q]
     if len(q) != 4:
         raise ValueError(f"Q must have 4 entries [q_f, q_fdot, q_u, q_p], got {len(q)}")
@@ -262,15 +265,19 @@ def aob_params(design: AobDesign, Q: Sequence[float] = DEFAULT_Q, window: int = 
         q[3] = float(q_p)
     if variance not in VARIANCE_ESTIMATORS:
         raise ValueError(f"variance must be one of {list(VARIANCE_ESTIMATORS)} (got {variance!r})")
-    unknown = sorted(set(plausibility) - set(PLAUSIBILITY_KEYS) - set(COMMAND_AWARE_KEYS) - set(VELOCITY_KEYS))
+    known = PLAUSIBILITY_KEYS + COMMAND_AWARE_KEYS + VELOCITY_KEYS + VELOCITY_STIFFNESS_KEYS
+    unknown = sorted(set(plausibility) - set(known))
     if unknown:
-        raise ValueError(f"unknown AOB parameter(s) {unknown}; known: "
-                         f"{list(PLAUSIBILITY_KEYS + COMMAND_AWARE_KEYS + VELOCITY_KEYS)}")
-    return AobParams(h=design.h, ks=design.ks, Td=design.Td, L=np.asarray(design.L, float),
+        raise ValueError(f"unknown AOB parameter(s) {unknown}; known: {list(known)}")
+    vs = {k: plausibility.pop(k) for k in VELOCITY_STIFFNESS_KEYS if k in plausibility}
+    p = AobParams(h=design.h, ks=design.ks, Td=design.Td, L=np.asarray(design.L, float),
                      Lc=design.Lc, Q=np.asarray(q), window=int(window), R_floor=R_floor,
                      R_init=R_init, fixed_R=fixed_R, variance_from_readings=variance == "readings",
                      stiffness=stiffness_params(stiffness_estimation),
                      **plausibility)
+    for k, v in vs.items():  # validated by the Aob constructor
+        setattr(p, k, np.asarray(v, float) if k == "velocity_stiffness_range" else v)
+    return p
 
 
 def make_aob(design: AobDesign, Q: Sequence[float] = DEFAULT_Q, window: int = 50,

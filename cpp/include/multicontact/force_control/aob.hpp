@@ -114,6 +114,18 @@ struct AobParams {
   /// curvature, and that estimate's noise is what makes a held force wander (sec. 12); the
   /// encoders see the rate without the force sensor's noise.
   double velocity_variance = std::numeric_limits<double>::quiet_NaN();
+  /// The velocity measurement's stiffness k_v (v = f_dot / k_v) from the on-line estimate (aob.md
+  /// section 13), separate from the re-design (stiffness.enabled): the design's gains and poles stay
+  /// the model's, only the observer's reading of the encoders follows the contact. The estimator runs
+  /// (its data guards as in section 10); k_v starts at the nominal k_s and moves toward the estimate
+  /// only on a cycle where the regression was updated, trusted and confident (standard deviation <=
+  /// velocity_stiffness_confidence x the estimate), low-passed with velocity_stiffness_time of such
+  /// cycles, within velocity_stiffness_range x the nominal k_s. Needs velocity_variance.
+  bool velocity_stiffness = false;
+  double velocity_stiffness_time = 0.2;        ///< low-pass time constant over updated cycles [s], >= h
+  double velocity_stiffness_confidence = 0.1;  ///< largest relative standard deviation used, > 0
+  /// Bounds of k_v as fractions of the nominal k_s, 0 < [0] <= 1 <= [1].
+  Eigen::Vector2d velocity_stiffness_range = Eigen::Vector2d(0.5, 2.0);
 };
 
 /// Longest run of gate rejections before a re-initialisation (fixed storage).
@@ -200,6 +212,8 @@ class Aob : public ForceController {
   /// The on-line estimate [N/m] and its standard deviation (NaN when estimation is off).
   double stiffnessEstimate() const;
   double stiffnessStddev() const;
+  /// k_v of the velocity measurement v = f_dot / k_v [N/m] (the design's k_s unless velocity_stiffness).
+  double velocityStiffness() const { return p_.velocity_stiffness ? k_v_ : p_.ks; }
   const StiffnessEstimator& stiffnessEstimator() const { return est_; }
   const AobCounts& counts() const { return counts_; }
   bool recovering() const { return recovering_; }  ///< the command's change is being bounded
@@ -245,6 +259,7 @@ class Aob : public ForceController {
   Eigen::Matrix4d Qm_ = Eigen::Matrix4d::Zero();
   double Lc_ = 0.0;
   double ks_nominal_ = 0.0;
+  double k_v_ = 0.0, k_v_alpha_ = 0.0;  // velocity measurement's stiffness (velocity_stiffness)
   double edge_w_ = 0.0, edge_decay_ = 1.0, fd_prev_ = 0.0;  // command-aware q_p (q_p_edge)
   bool have_fd_ = false;
 
