@@ -114,3 +114,21 @@ def test_velocity_aid_row_switches_it_off_or_is_skipped():
     assert all("observer_velocity_variance" not in c for c in off["contacts"])
     assert all(c["observer_velocity_variance"] == 1e-6 for c in d["contacts"])
     parse_scenario(off, path)
+
+
+def test_velocity_stiffness_row_switches_it_to_the_model_or_is_skipped():
+    import tomllib
+    from multicontact.attribution import Skip, _no_velocity_aid, _no_velocity_stiffness
+    from multicontact.scenario import parse_scenario
+    path = ROOT / "python/multicontact/scenarios/paper_4_2_static.toml"
+    d = tomllib.loads(path.read_text())
+    assert "model stiffness in the velocity aid" in [label for label, _ in VARIANTS]
+    with pytest.raises(Skip, match="observer_velocity_stiffness"):
+        _no_velocity_stiffness(variant_dict(d, None))
+    for c in d["contacts"]:
+        c.update(observer_velocity_variance=1e-6, observer_velocity_stiffness="estimated")
+    off = variant_dict(d, _no_velocity_stiffness)
+    assert all(c["observer_velocity_stiffness"] == "model" for c in off["contacts"])
+    assert all(c["observer_velocity_stiffness"] == "estimated" for c in d["contacts"])
+    parse_scenario(off, path)
+    parse_scenario(variant_dict(d, _no_velocity_aid), path)  # the velocity aid off takes its stiffness with it

@@ -45,6 +45,9 @@ no command-aware     ``contacts[*].observer_edge_q`` removed: q_p stays at Q's (
                      command edge (skipped when no contact raises it; aob.md section 11)
 no velocity aid      ``contacts[*].observer_velocity_variance`` removed: the observer reads the force
                      only (skipped when no contact's observer reads the velocity; aob.md section 12)
+model stiffness in   ``contacts[*].observer_velocity_stiffness = "model"`` where it is "estimated": the
+the velocity aid     velocity measurement's k_v is model_stiffness (skipped when none estimates it;
+                     aob.md section 13)
 default observer     ``contacts[*].observer_design = "default"`` (skipped when none is noise-aware)
 exact model          no joint friction (Coulomb, viscous), no surface friction, no noise:
                      the ``exact=True`` set-up of tests/test_experiments.py
@@ -170,6 +173,15 @@ def _no_velocity_aid(d):
         raise Skip("no contact's observer reads the normal velocity (contacts[*].observer_velocity_variance)")
     for c in on:
         c.pop("observer_velocity_variance")
+        c.pop("observer_velocity_stiffness", None)
+
+
+def _no_velocity_stiffness(d):
+    on = [c for c in d.get("contacts", []) if c.get("observer_velocity_stiffness", "model") == "estimated"]
+    if not on:
+        raise Skip("no contact's velocity aid estimates its stiffness (contacts[*].observer_velocity_stiffness)")
+    for c in on:
+        c["observer_velocity_stiffness"] = "model"
 
 
 def _no_command_aware(d):
@@ -216,6 +228,7 @@ VARIANTS = [
     ("no command-aware observer", _no_command_aware),
     ("no command-aware friction compensation", _no_command_aware_friction),
     ("no velocity aid", _no_velocity_aid),
+    ("model stiffness in the velocity aid", _no_velocity_stiffness),
     ("default observer design", _default_observer),
     ("exact model", _exact),
 ]

@@ -3,10 +3,12 @@ three paper experiments under the paper's law and with each remedy added in turn
 issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
-    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided] [--stiffness-scale S] [--per-step] [--out FILE]
+    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided [--velocity-stiffness estimated]] [--stiffness-scale S]
+                          [--per-step] [--out FILE]
 
 ``--steps``: why each step of 4.2 static / moving settles late or not at all (fidelity_steps.py), under
-the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one) over the seeds;
+the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one, ``--velocity-stiffness
+estimated``: with its stiffness estimated) over the seeds;
 ``--stiffness-scale``: every contact's model_stiffness times S (a diagnostic, not a remedy: the scenes'
 system stiffness is 0.86-0.92x the paper's k_s, and a controller is not given it).
 
@@ -37,6 +39,10 @@ observer                                        ``observer_velocity_variance`` =
                                                 normal velocity (encoders) a second measurement of f_dot / k_s,
                                                 so that the active state is not inferred from the readings'
                                                 noise (aob.md sec. 12; the cause: ``fidelity --steps``)
+... + estimated stiffness in the velocity aid   the same with ``observer_velocity_stiffness = "estimated"``: the
+                                                velocity measurement's k_v the AOB's own on-line estimate
+                                                (guarded, low-passed, bounded; the gains stay the design's), not
+                                                the model's k_s above the scenes' system stiffness (aob.md sec. 13)
 ==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
@@ -258,7 +264,7 @@ def main(argv=None) -> int:
                             "issue added in turn (the variants of multicontact.fidelity.VARIANTS: joint friction "
                             "compensation, friction extraction, stiffness estimation, tangential friction "
                             "compensation, the command-aware observer and friction compensation, the velocity-aided "
-                            "observer), against the issue's goals.")
+                            "observer and its estimated stiffness), against the issue's goals.")
     ap.add_argument("--duration", type=number(positive=True, unit="seconds"), default=None,
                     help="simulated time per run [s] (default: each scenario's; goals are judged only then)")
     ap.add_argument("-o", "--out", type=Path, default=None, help="also write the table to this markdown file")
