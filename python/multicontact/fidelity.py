@@ -3,10 +3,12 @@ three paper experiments under the paper's law and with each remedy added in turn
 issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
-    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided] [--stiffness-scale S] [--per-step] [--out FILE]
+    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided [--velocity-stiffness estimated]] [--stiffness-scale S]
+                          [--per-step] [--out FILE]
 
 ``--steps``: why each step of 4.2 static / moving settles late or not at all (fidelity_steps.py), under
-the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one) over the seeds;
+the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one, ``--velocity-stiffness
+estimated``: with its stiffness estimated) over the seeds;
 ``--stiffness-scale``: every contact's model_stiffness times S (a diagnostic, not a remedy: the scenes'
 system stiffness is 0.86-0.92x the paper's k_s, and a controller is not given it).
 
@@ -37,6 +39,10 @@ observer                                        ``observer_velocity_variance`` =
                                                 normal velocity (encoders) a second measurement of f_dot / k_s,
                                                 so that the active state is not inferred from the readings'
                                                 noise (aob.md sec. 12; the cause: ``fidelity --steps``)
+... + estimated stiffness in the velocity aid   the same with ``observer_velocity_stiffness = "estimated"``: the
+                                                velocity measurement's k_v the AOB's own on-line estimate
+                                                (guarded, low-passed, bounded; the gains stay the design's), not
+                                                the model's k_s above the scenes' system stiffness (aob.md sec. 13)
 ==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
@@ -112,6 +118,21 @@ def _velocity_aided(d):
         c["observer_velocity_variance"] = VELOCITY_VARIANCE
 
 
+VELOCITY_STIFFNESS = "estimated"
+
+
+def _velocity_stiffness_as(mode: str):
+    """every contact's ``observer_velocity_stiffness = mode``"""
+    def mod(d):
+        for c in d.get("contacts", []):
+            c["observer_velocity_stiffness"] = mode
+    return mod
+
+
+def _velocity_stiffness(d):
+    _velocity_stiffness_as(VELOCITY_STIFFNESS)(d)
+
+
 def _stiffness_scale(scale: float):
     """every contact's model_stiffness x ``scale`` (fidelity --steps --stiffness-scale: a diagnostic)"""
     def mod(d):
@@ -135,6 +156,8 @@ VARIANTS = [
     ("extraction + command-aware observer", (_compensate, _extract, _command_aware)),
     ("... + command-aware friction compensation", (_compensate, _extract, _command_aware, _command_aware_friction)),
     ("extraction + command-aware + velocity-aided observer", (_compensate, _extract, _command_aware, _velocity_aided)),
+    ("... + estimated stiffness in the velocity aid", (_compensate, _extract, _command_aware, _velocity_aided,
+                                                       _velocity_stiffness)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
@@ -241,7 +264,7 @@ def main(argv=None) -> int:
                             "issue added in turn (the variants of multicontact.fidelity.VARIANTS: joint friction "
                             "compensation, friction extraction, stiffness estimation, tangential friction "
                             "compensation, the command-aware observer and friction compensation, the velocity-aided "
-                            "observer), against the issue's goals.")
+                            "observer and its estimated stiffness), against the issue's goals.")
     ap.add_argument("--duration", type=number(positive=True, unit="seconds"), default=None,
                     help="simulated time per run [s] (default: each scenario's; goals are judged only then)")
     ap.add_argument("-o", "--out", type=Path, default=None, help="also write the table to this markdown file")
@@ -249,6 +272,9 @@ def main(argv=None) -> int:
                     "or not at all (multicontact.fidelity_steps), per cause")
     ap.add_argument("--seeds", type=_seeds, default=range(1, 7), help="--steps: noise seeds, FIRST-LAST (default 1-6)")
     ap.add_argument("--velocity-aided", action="store_true", help="--steps: the velocity-aided observer's variant")
+    ap.add_argument("--velocity-stiffness", choices=("model", "estimated"), default="model",
+                    help="--steps (with --velocity-aided): the velocity measurement's stiffness (the scenario key "
+                    "observer_velocity_stiffness)")
     ap.add_argument("--stiffness-scale", type=number(positive=True, unit=""), default=None,
                     help="--steps: every contact's model stiffness times this (a diagnostic)")
     ap.add_argument("--per-step", action="store_true", help="--steps: also one row per step")
@@ -256,7 +282,10 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     if a.steps:
         from multicontact import fidelity_steps as FS
+        if a.velocity_stiffness != "model" and not a.velocity_aided:
+            ap.error("--velocity-stiffness needs --velocity-aided")
         mods = (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ()) + \
+            ((_velocity_stiffness_as(a.velocity_stiffness),) if a.velocity_stiffness != "model" else ()) + \
             ((_stiffness_scale(a.stiffness_scale),) if a.stiffness_scale is not None else ())
         text = FS.markdown(FS.run_steps(seeds=a.seeds, mods=mods, progress=sys.stderr), per_step=a.per_step)
         sys.stdout.write(text)
