@@ -119,3 +119,19 @@ def test_4_2_static_settles_faster_with_the_estimated_stiffness():
     assert est["settled"] >= 11 and model["settled"] >= 11
     assert est["median"] < model["median"] - 0.08
     assert est["coupling"] <= 1.0 and est["ss_error"] <= 0.25
+
+
+def test_4_2_static_meets_its_goals_with_the_faster_hold_force_state():
+    """The fidelity table's last variant (the estimated stiffness and the hold's q_f = 1e-2): on 4.2 static's
+    own seed every goal of the issue holds (>= 11 of 12 settled to the command, median <= 0.30 s, steady-state
+    error <= 0.25 N, coupling <= 1 N); with the command-aware Q's q_f = 1e-4 the median misses (0.34 s)."""
+    rows = []
+    for fast in (False, True):
+        d, path = _scene("paper_4_2_static", True)
+        if fast:
+            F._velocity_hold_qf(d)
+        rows.append(F.row(compute_metrics(run_scenario(parse_scenario(d, path)).log)))
+    slow, fast = rows
+    assert fast["settled"] >= 11 and fast["median"] <= 0.30
+    assert fast["ss_error"] <= 0.25 and fast["coupling"] <= 1.0
+    assert slow["median"] > 0.30

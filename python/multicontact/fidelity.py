@@ -43,6 +43,11 @@ observer                                        ``observer_velocity_variance`` =
                                                 velocity measurement's k_v the AOB's own on-line estimate
                                                 (guarded, low-passed, bounded; the gains stay the design's), not
                                                 the model's k_s above the scenes' system stiffness (aob.md sec. 13)
+... + hold q_f = 1e-2                           the same with the observer's force-state weight q_f = VELOCITY_HOLD_QF
+                                                (1e-4 in the command-aware Q): with the rate from the encoders the
+                                                force state can follow the readings faster without the wander
+                                                (chosen on seeds 1-6 from a scan of q_f 1e-4-3e-2, q_p 0.1-1, edge
+                                                q_p 3 / 10; README "Fidelity")
 ==============================================  ==============================================================
 
 Per experiment and variant: the steps that settle to the COMMANDED force (metrics.py's
@@ -133,6 +138,17 @@ def _velocity_stiffness(d):
     _velocity_stiffness_as(VELOCITY_STIFFNESS)(d)
 
 
+#: the velocity-aided observer's hold q_f (the command-aware Q's first entry, 1e-4 there)
+VELOCITY_HOLD_QF = 1e-2
+
+
+def _velocity_hold_qf(d):
+    for c in d.get("contacts", []):
+        q = list(c.get("observer_q", COMMAND_AWARE_Q))
+        q[0] = VELOCITY_HOLD_QF
+        c["observer_q"] = q
+
+
 def _stiffness_scale(scale: float):
     """every contact's model_stiffness x ``scale`` (fidelity --steps --stiffness-scale: a diagnostic)"""
     def mod(d):
@@ -158,6 +174,8 @@ VARIANTS = [
     ("extraction + command-aware + velocity-aided observer", (_compensate, _extract, _command_aware, _velocity_aided)),
     ("... + estimated stiffness in the velocity aid", (_compensate, _extract, _command_aware, _velocity_aided,
                                                        _velocity_stiffness)),
+    ("... + hold q_f = 1e-2", (_compensate, _extract, _command_aware, _velocity_aided, _velocity_stiffness,
+                               _velocity_hold_qf)),
 ]
 
 #: the issue's goals per experiment: (least settled, of, largest median [s] or None, largest ss error [N] or
