@@ -158,45 +158,49 @@ def _paper_variance(d):
             c["variance_estimate"] = "readings"
 
 
-def _no_stiffness_estimation(d):
-    on = [c for c in d.get("contacts", []) if c.get("stiffness_estimation", False)]
+def _contacts_where(d, pred, why: str) -> list:
+    """The scene's contacts for which ``pred`` holds; none: the row is skipped (Skip(why))."""
+    on = [c for c in d.get("contacts", []) if pred(c)]
     if not on:
-        raise Skip("no contact estimates its stiffness (contacts[*].stiffness_estimation = false)")
+        raise Skip(why)
+    return on
+
+
+def _no_stiffness_estimation(d):
+    on = _contacts_where(d, lambda c: c.get("stiffness_estimation", False),
+                         "no contact estimates its stiffness (contacts[*].stiffness_estimation = false)")
     for c in on:
         c["stiffness_estimation"] = False
         c.pop("stiffness_range", None)
 
 
 def _no_velocity_aid(d):
-    on = [c for c in d.get("contacts", []) if c.get("observer_velocity_variance") is not None]
-    if not on:
-        raise Skip("no contact's observer reads the normal velocity (contacts[*].observer_velocity_variance)")
+    on = _contacts_where(d, lambda c: c.get("observer_velocity_variance") is not None,
+                         "no contact's observer reads the normal velocity (contacts[*].observer_velocity_variance)")
     for c in on:
         c.pop("observer_velocity_variance")
         c.pop("observer_velocity_stiffness", None)
 
 
 def _no_velocity_stiffness(d):
-    on = [c for c in d.get("contacts", []) if c.get("observer_velocity_stiffness", "model") == "estimated"]
-    if not on:
-        raise Skip("no contact's velocity aid estimates its stiffness (contacts[*].observer_velocity_stiffness)")
+    on = _contacts_where(d, lambda c: c.get("observer_velocity_stiffness", "model") == "estimated",
+                         "no contact's velocity aid estimates its stiffness "
+                         "(contacts[*].observer_velocity_stiffness)")
     for c in on:
         c["observer_velocity_stiffness"] = "model"
 
 
 def _no_command_aware(d):
-    on = [c for c in d.get("contacts", []) if c.get("observer_edge_q") is not None]
-    if not on:
-        raise Skip("no contact raises q_p after a command edge (contacts[*].observer_edge_q)")
+    on = _contacts_where(d, lambda c: c.get("observer_edge_q") is not None,
+                         "no contact raises q_p after a command edge (contacts[*].observer_edge_q)")
     for c in on:
         c.pop("observer_edge_q")
         c.pop("observer_edge_time", None)
 
 
 def _default_observer(d):
-    on = [c for c in d.get("contacts", []) if c.get("observer_design", "default") == "noise_aware"]
-    if not on:
-        raise Skip("no contact uses the noise-aware observer design")
+    on = _contacts_where(d, lambda c: c.get("observer_design", "default") == "noise_aware",
+                         "no contact uses the noise-aware observer design")
     for c in on:
         c["observer_design"] = "default"
         c.pop("ripple_per_sigma", None)
