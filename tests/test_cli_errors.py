@@ -43,6 +43,7 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
         (["render", "nothing_here"], "not found"),
         (["render", "paper_4_1", "--log", str(tmp_path / "missing.npz")], "cannot read the log"),
         (["plot"], "log"),
+        (["plot", str(tmp_path / "missing.npz")], "cannot read the log"),
     ]
     for args, what in cases:
         err = _one_line_exit_2(capsys, args)

@@ -193,16 +193,12 @@ def _campaign(a) -> int:
 
 def _render_cmd(a) -> int:
     from multicontact.render import FPS, write_still, write_video
-    from multicontact.runlog import load_log
     from multicontact.scenario import load_scenario
     sc = load_scenario(a.scenario)
     log = None
     if a.log is not None:
-        lp = a.log / "log.npz" if a.log.is_dir() else a.log
-        try:
-            log = load_log(lp)
-        except (OSError, ValueError) as e:
-            print(f"multicontact: error: cannot read the log {lp}: {e}", file=sys.stderr)
+        lp, log = _read_log(a.log)
+        if log is None:
             return 2
         if [str(x) for x in log["contact_names"]] != [c.name for c in sc.contacts]:
             print(f"multicontact: error: the log {lp} is not of scenario {sc.name!r} (contacts "
@@ -221,14 +217,21 @@ def _render_cmd(a) -> int:
     return 0
 
 
-def _plot(a) -> int:
-    from multicontact.plots import make_figures
+def _read_log(path):
+    """(file, log) of a run's log.npz or its folder; (file, None) after a one-line error."""
     from multicontact.runlog import load_log
-    lp = a.log / "log.npz" if a.log.is_dir() else a.log
+    lp = path / "log.npz" if path.is_dir() else path
     try:
-        log = load_log(lp)
+        return lp, load_log(lp)
     except (OSError, ValueError) as e:
         print(f"multicontact: error: cannot read the log {lp}: {e}", file=sys.stderr)
+        return lp, None
+
+
+def _plot(a) -> int:
+    from multicontact.plots import make_figures
+    lp, log = _read_log(a.log)
+    if log is None:
         return 2
     missing = [k for k in ("t", "f_desired", "f_true", "f_measured", "contact_names") if k not in log]
     if missing:
