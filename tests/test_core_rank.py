@@ -201,3 +201,36 @@ def test_row_capacity_limits(robot):
         mc.Controller(robot, max_task_rows=100)
     with pytest.raises(ValueError, match="max_effective_mass"):
         mc.Controller(robot, max_effective_mass=0.0)
+
+
+def test_max_effective_inertia_bounds_joint_rows_and_only_them(robot):
+    """max_effective_inertia (1e3 kg m^2 by default) bounds Lambda along joint / moment / orientation
+    rows, max_effective_mass along point rows: a joint-1 task (its effective inertia 3.67 kg m^2 here)
+    is exact under the default, flagged and bounded below it, continuously (Lambda shrinks with the
+    bound, no jump), and the bound does not touch a point task's row."""
+    def lam(task, **opt):
+        c = mc.Controller(robot, **opt)
+        c.set_posture(Q, 0.0, 0.0)
+        if task == "joint":
+            c.add_joint_task("t", [robot.joint_names[0]], [100.0], [20.0])
+        else:
+            c.add_point_task("t", "link6", [0, 0, 0.165], np.eye(3)[:1], [100.0], [20.0])
+        c.set_task_reference("t", [0.2])
+        st = c.compute_torques(Q, np.zeros(6), np.zeros(0), np.zeros(0))
+        return c.Lambda_mc[0, 0], bool(st & mc.Status.TASK_RANK_DEFICIENT)
+
+    exact, flagged = lam("joint")
+    assert not flagged and 1.0 < exact < 1e3
+    prev = exact
+    for bound in [exact * 1.01, exact * 0.99, 2.0, 0.5]:
+        val, flagged = lam("joint", max_effective_inertia=bound)
+        assert val <= bound * (1 + 1e-9) and flagged == (bound < exact), (bound, val, flagged)
+        assert val <= prev * (1 + 1e-9)
+        prev = val
+    assert lam("joint", max_effective_inertia=exact * 0.99)[0] > 0.97 * exact  # no jump at the bound
+    point, _ = lam("point")
+    assert lam("point", max_effective_inertia=0.01) == (point, False)
+    val, flagged = lam("point", max_effective_mass=point / 2)
+    assert flagged and val <= point / 2
+    with pytest.raises(ValueError, match="max_effective_inertia"):
+        mc.Controller(robot, max_effective_inertia=-1.0)

@@ -100,8 +100,8 @@ SETTLING_LABEL = "settling (2 % or 3 sigma of the pre-step ripple, <= 5 %)"
 def summary_markdown(results: dict) -> str:
     lines = ["# multicontact: the paper's experiments (Park & Khatib 2008, section 4) and the humanoid", "",
              "Forces positive = robot pushes. All force metrics read the TRUE normal force (MuJoCo's contact "
-             "force, noise free) smoothed by a centred 50 ms moving average (the loop turns sensor noise into a "
-             "ripple on the true force). "
+             "force, noise free) smoothed by a 50 ms moving average, centred except that a step's segment reads no "
+             "sample past the next command edge (the loop turns sensor noise into a ripple on the true force). "
              f"Settling: {SETTLING_LABEL}: the band is max(2 % of the step, 3 std of the smoothed force over the "
              "0.3 s before the edge, i.e. the steady ripple of the previous level); band = that band in % of the "
              "step; '-' = not settled (band above 5 % of the step, or not inside it by the next edge: left out "

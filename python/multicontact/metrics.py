@@ -1,8 +1,8 @@
 """Metrics of a logged experiment (experiment.py log dict / log.npz).
 
 All force metrics use the TRUE normal force (MuJoCo's contact force projected on the contact
-normal, noise free) smoothed by a centred 50 ms moving average (SMOOTH_SAMPLES): the loop
-turns the sensor noise into a ripple on the true force.
+normal, noise free) smoothed by a 50 ms moving average (SMOOTH_SAMPLES), centred except at a
+step's segment end (below): the loop turns the sensor noise into a ripple on the true force.
 
 Per step of a contact's force command (an edge of its square wave; the segment runs to the
 next command edge of any contact; the segment's smoothed force reads no sample past that edge,
