@@ -28,6 +28,8 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
     notoml.write_text("scenario = [")
     afile = tmp_path / "a_file"
     afile.write_text("x")
+    pickled = tmp_path / "objects.npz"
+    np.savez(pickled, t=np.array([{"not": "a log"}], dtype=object))
     cases = [
         (["campaign", str(tmp_path / "missing.toml")], "not found"),
         (["campaign", str(bad)], "robot.nothing"),
@@ -44,6 +46,7 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
         (["render", "paper_4_1", "--log", str(tmp_path / "missing.npz")], "cannot read the log"),
         (["plot"], "log"),
         (["plot", str(tmp_path / "missing.npz")], "cannot read the log"),
+        (["plot", str(pickled)], "not a multicontact log.npz"),
     ]
     for args, what in cases:
         err = _one_line_exit_2(capsys, args)

@@ -46,3 +46,11 @@ def test_balance_line_and_a_fall_is_a_strict_failure():
     lines, warn, fail = run_summary(met, {"status": np.zeros(10)}, parse_scenario(d, SC))
     assert lines[-1].startswith("balance: FELL (CoM drop 300.0 mm)")
     assert fail == ["the robot fell (CoM dropped 300 mm)"]
+
+
+def test_a_detection_before_the_true_crossing_reads_before():
+    """A delay of -1 period (the noisy reading crossed the threshold first) reads '1 period before'."""
+    from multicontact.summary import _periods
+    assert _periods(-1) == "1 period before"
+    assert _periods(0) == "0 periods after" and _periods(2.0) == "2 periods after"
+    assert _periods(None) == _periods(float("nan")) == "- periods after"

@@ -2,7 +2,7 @@
 # Developer loop: incremental CMake build of the extension into build/dev, copied next to
 # the Python sources so that `PYTHONPATH=python pytest` uses it. Serialised with flock so
 # that several shells can call it at once. Needs the build requirements in the active venv:
-#   pip install nanobind scikit-build-core "libpinocchio==4.1.0" cmeel-eigen cmeel-urdfdom-headers ninja
+#   pip install nanobind scikit-build-core "libpinocchio==4.1.0" cmeel-eigen cmeel-urdfdom-headers "mujoco-core==4.0.1" ninja cmake
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p build

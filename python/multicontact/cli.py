@@ -217,6 +217,10 @@ def _render_cmd(a) -> int:
     return 0
 
 
+def _count(n: int, what: str) -> str:
+    return f"{n} {what}" + ("" if n == 1 else "s")
+
+
 def _read_log(path):
     """(file, log) of a run's log.npz or its folder; (file, None) after a one-line error."""
     from multicontact.runlog import load_log
@@ -296,14 +300,14 @@ def main(argv=None) -> int:
     c.add_argument("--report-only", action="store_true", help="only (re)write the report from the table")
     c.add_argument("--quiet", action="store_true", help="no progress bar")
     v2 = sub.add_parser("render", help="an MP4 of a scenario's run (or --still: a PNG of its set-up)")
-    v2.add_argument("scenario")
+    v2.add_argument("scenario", help="scenario file (TOML) or shipped name (multicontact list)")
     v2.add_argument("-o", "--out", type=Path, default=None, help="video file (default results/<name>/video.mp4)")
     v2.add_argument("--duration", type=seconds, default=None, help="simulated and rendered time [s]")
     v2.add_argument("--fps", type=number(int, positive=True), default=None, help="frames per second (default 30)")
     v2.add_argument("--log", type=Path, default=None, help="replay this log.npz of the scenario instead of running it")
     v2.add_argument("--still", type=Path, default=None, metavar="PNG",
                     help="write a still of the set-up (the contacts loaded, before the first step) instead")
-    v2.add_argument("--quiet", action="store_true")
+    v2.add_argument("--quiet", action="store_true", help="no progress bars")
     pl = sub.add_parser("plot", help="the figures again from a saved log.npz")
     pl.add_argument("log", type=Path, help="log.npz (or the folder that holds it)")
     pl.add_argument("-o", "--out", type=Path, default=None, help="figure folder (default: figures/ beside the log)")
@@ -340,8 +344,10 @@ def main(argv=None) -> int:
             sc = load_scenario(a.scenario)
             ex = Experiment(sc, duration=sc.timing.control_dt)
             base = f"floating base, {ex.robot.na} actuated joints" if ex.robot.floating_base else f"{ex.robot.nv} joints"
-            print(f"{sc.path}: ok ({base}, {len(sc.contacts)} contacts, {len(getattr(sc, 'supports', []))} supports, "
-                  f"{len(sc.tasks)} tasks, {len(sc.objects)} objects, {len(sc.sensors)} sensors)")
+            counts = ", ".join(_count(len(x), what) for x, what in [
+                (sc.contacts, "contact"), (getattr(sc, "supports", []), "support"), (sc.tasks, "task"),
+                (sc.objects, "object"), (sc.sensors, "sensor")])
+            print(f"{sc.path}: ok ({base}, {counts})")
         elif a.cmd == "run":
             met = run_one(a.scenario, a.out, a.duration, progress=not a.quiet, figures=not a.no_figures,
                           video=a.video, paper_signs=a.paper_signs)

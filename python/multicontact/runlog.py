@@ -195,7 +195,10 @@ def save_log(path, log: dict) -> Path:
 def load_log(path) -> dict:
     """A saved log as a dict of arrays (0-d arrays for the scalars)."""
     with np.load(path, allow_pickle=False) as z:
-        return {k: z[k] for k in z.files}
+        try:
+            return {k: z[k] for k in z.files}
+        except ValueError:  # numpy's "Object arrays cannot be loaded when allow_pickle=False"
+            raise ValueError("not a multicontact log.npz (it holds pickled objects)") from None
 
 
 def reference_markdown() -> str:

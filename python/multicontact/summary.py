@@ -130,12 +130,20 @@ def _others(e) -> str:
     return s
 
 
+def _periods(k) -> str:
+    """A detection delay in servo periods; < 0: the noisy reading crossed the threshold first."""
+    if k is None or (isinstance(k, float) and np.isnan(k)):
+        return "- periods after"
+    k = int(k)
+    return f"{abs(k)} period{'' if abs(k) == 1 else 's'} {'before' if k < 0 else 'after'}"
+
+
 def lifecycle_lines(met: dict) -> list[str]:
     """One line per life-cycle event of each managed contact, and |tau| against the torque limits."""
     out = []
     for n, c in met.get("lifecycle", {}).items():
         for d in c["detections"]:
-            out.append(f"{n}: touch at {d['t']:.3f} s, detected {_f(d['delay_periods'], 'd')} periods after the true "
+            out.append(f"{n}: touch at {d['t']:.3f} s, detected {_periods(d['delay_periods'])} the true "
                        f"force crossed the threshold, first peak {d['first_peak']:.2f} N = {_f(d['peak_ratio'], '.2f')}x "
                        f"the command, others moved {_others(d)}")
         for d in c["losses"]:
