@@ -1,8 +1,9 @@
 """The README's results tables are what the code gives today: the condensed table of the paper's
 three experiments is summary.paper_table of `multicontact reproduce`'s runs (seeded: the same numbers
-on this machine), the same text as results/summary.md's; a change of the physics, the controller or
-the metric that moves a number fails here until the README is regenerated (`multicontact reproduce`,
-then copy results/summary.md's first table)."""
+on this machine), the same text as results/summary.md's, and the numbers the README quotes beside it
+(task errors, RMS while moving, sliding, 4.1's sensing variance) are its other tables'; a change of the
+physics, the controller or the metric that moves a number fails here until the README is regenerated
+(`multicontact reproduce`, then copy results/summary.md's first table and those numbers)."""
 from pathlib import Path
 
 import pytest
@@ -33,3 +34,45 @@ def test_the_readme_paper_table_is_todays(paper_metrics):
         want = "\n".join(table.splitlines()[2:])
         have = "\n".join(l for l in text.splitlines() if l.startswith(("| 4.1 |", "| 4.2 static |", "| 4.2 moving |")))
         pytest.fail(f"README's paper table is stale; today:\n{want}\nREADME:\n{have}")
+
+
+def _span(values, fmt, unit=""):
+    """'lo-hi' as the README writes a range (one value when both round the same)."""
+    lo, hi = format(min(values), fmt), format(max(values), fmt)
+    return (lo if lo == hi else f"{lo}-{hi}") + unit
+
+
+def test_the_readme_numbers_beside_the_table_are_todays(paper_metrics):
+    """The task errors, the RMS error while moving, the sliding and the 4.1 sensing variance that the
+    README quotes under and above the paper table (results/summary.md's per-experiment tables)."""
+    m41, m42s, m42m = (paper_metrics[n] for n in PAPER_EXPERIMENTS)
+
+    def task_max(m, prefix):
+        return max(t["max_error"] for k, t in m["tasks"].items() if k.startswith(prefix))
+
+    def contacts(m, names, key):
+        return [m["contacts"][n][key] for n in names]
+
+    tips = ("table", "board")
+    want = [
+        f"4.1 while the wrist moves, orientation {1e3 * task_max(m41, 'orientation'):.1f} mrad and wrist x "
+        f"{1e3 * task_max(m41, 'wrist_x'):.1f} mm",
+        f"4.2 static, forearm point along Z3 {1e3 * task_max(m42s, 'forearm_z3'):.2f} mm and joint 4 "
+        f"{1e6 * task_max(m42s, 'joint4'):.1f} urad",
+        f"4.2 moving, {1e3 * task_max(m42m, 'forearm_z3'):.2f} mm and {1e3 * task_max(m42m, 'joint4'):.1f} mrad",
+        f"{_span(contacts(m41, tips, 'rms_error_moving'), '.2f')} N in 4.1",
+        f"{_span(contacts(m42m, ('forearm',) + tips, 'rms_error_moving'), '.2f')} N in 4.2 moving",
+        "the tips slide " + " and ".join(
+            f"{_span([1e3 * x for x in contacts(m, tips, 'sliding_travel')], '.0f', ' mm')} / "
+            f"{_span([1e3 * x for x in contacts(m, tips, 'sliding_path')], '.0f', ' mm')} in {label}"
+            for m, label in ((m41, "4.1"), (m42m, "4.2 moving"))),
+        f"against {_span([1e3 * x for x in contacts(m42s, tips, 'sliding_travel')], '.0f', ' mm')} / "
+        f"{_span([1e3 * x for x in contacts(m42s, tips, 'sliding_path')], '.0f', ' mm')} in 4.2 static",
+        f"the forearm contact point moves "
+        f"{_span([1e3 * m['contacts']['forearm']['link_travel'] for m in (m42s, m42m)], '.1f', ' mm')} along the link",
+        f"in 4.1 the \"not sliding\" R is {_span(contacts(m41, tips, 'R_not_sliding'), '.1f')} N^2",
+        f"its own variance over those samples is {_span(contacts(m41, tips, 'sensing_variance_not_sliding'), '.1f')} N^2",
+    ]
+    text = " ".join(README.read_text().split())
+    stale = [w for w in want if w not in text]
+    assert not stale, "README's numbers beside the paper table are stale; today:\n" + "\n".join(stale)
