@@ -76,3 +76,35 @@ def test_the_readme_numbers_beside_the_table_are_todays(paper_metrics):
     text = " ".join(README.read_text().split())
     stale = [w for w in want if w not in text]
     assert not stale, "README's numbers beside the paper table are stale; today:\n" + "\n".join(stale)
+
+
+def _attribution_cell(c: dict) -> str:
+    """A cell of the README's attribution table: ts med / max (not settled), OS med, ss err max."""
+    def f(v, spec):
+        return "-" if v != v else format(v, spec)
+    ts = "-" if c["settling_median"] != c["settling_median"] else \
+        f"{c['settling_median']:.2f} / {c['settling_max']:.2f}"
+    return (f"{ts} ({c['n_unsettled']} of {c['n_steps']}), {f(c['overshoot_median'], '.0f')}, "
+            f"{f(c['ss_error_max'], '.2f')}")
+
+
+def test_the_readme_attribution_table_is_todays():
+    """The README's '4.2 static, one effect off' table is `multicontact attribute paper_4_2_static`'s rows
+    of the same labels (the remedies' rows, skipped in that scene, are not in it)."""
+    from multicontact.attribution import attribute
+    res = attribute("paper_4_2_static")  # ~5 s
+    rows = {r["variant"]: r for r in res["rows"] if r["status"] == "ok"}
+    lines = [ln.strip() for ln in README.read_text().splitlines()]
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("| 4.2 static, one effect off |"))
+    rest = lines[i + 2:]
+    have = rest[:next((k for k, ln in enumerate(rest) if not ln.startswith("| ")), len(rest))]
+    assert len(have) >= 8
+    stale = []
+    for ln in have:
+        label = ln.strip("|").split("|")[0].strip()
+        assert label in rows, f"README attribution row {label!r} is not a row of `multicontact attribute`"
+        want = "| " + " | ".join([label] + [_attribution_cell(rows[label]["contacts"][n])
+                                            for n in res["contacts"]]) + " |"
+        if want != ln:
+            stale.append(f"README: {ln}\ntoday:  {want}")
+    assert not stale, "README's attribution table is stale:\n" + "\n".join(stale)
