@@ -108,3 +108,16 @@ def test_the_readme_attribution_table_is_todays():
         if want != ln:
             stale.append(f"README: {ln}\ntoday:  {want}")
     assert not stale, "README's attribution table is stale:\n" + "\n".join(stale)
+
+
+def test_the_readme_fidelity_table_is_todays():
+    """The README's fidelity table is `multicontact fidelity`'s (the three scenes under the paper's law and
+    each remedy in turn, seeded): the Fidelity section's numbers quote it."""
+    from multicontact.fidelity import fidelity, markdown
+    table = markdown(fidelity())  # ~26 s
+    text = README.read_text()
+    if table not in text:
+        have = {ln for ln in text.splitlines() if ln.startswith("| paper_4_")}
+        stale = [ln for ln in table.splitlines()[2:] if ln not in have]
+        pytest.fail("README's fidelity table is stale (`multicontact fidelity -o FILE`); today's rows not in it:\n"
+                    + "\n".join(stale))
