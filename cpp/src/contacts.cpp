@@ -46,6 +46,16 @@ int activeRows(const std::vector<Contact>& contacts) {
   return m;
 }
 
+bool movedOnlyByJointsOf(const RobotModel& model, int link_a, int link_b) {
+  const auto& b = model.links()[link_b].support;
+  for (int x : model.links()[link_a].support) {
+    bool found = false;
+    for (int y : b) found = found || x == y;
+    if (!found) return false;
+  }
+  return true;
+}
+
 void checkControllability(const RobotModel& model, const std::vector<Contact>& contacts) {
   const int m = activeRows(contacts);
   if (m > model.nv()) {
@@ -54,27 +64,17 @@ void checkControllability(const RobotModel& model, const std::vector<Contact>& c
        << " degrees of freedom: at most " << model.nv() << " contact forces can be controlled";
     throw std::invalid_argument(os.str());
   }
-  // Rows on links whose supporting joints are a subset of link L's can only be produced
-  // by L's supporting joints (Hall's condition on the kinematic tree).
-  auto subset = [](const std::vector<int>& a, const std::vector<int>& b) {
-    for (int x : a) {
-      bool found = false;
-      for (int y : b) found = found || x == y;
-      if (!found) return false;
-    }
-    return true;
-  };
   // Allocation-free unless it fails (it runs when contacts are switched on between cycles).
   for (const auto& c : contacts) {
     if (!c.active) continue;
     const Link& L = model.links()[c.link];
     int rows = 0;
     for (const auto& o : contacts)
-      if (o.active && subset(model.links()[o.link].support, L.support)) rows += o.rows();
+      if (o.active && movedOnlyByJointsOf(model, o.link, c.link)) rows += o.rows();
     if (rows > static_cast<int>(L.support.size())) {
       std::string names;
       for (const auto& o : contacts)
-        if (o.active && subset(model.links()[o.link].support, L.support))
+        if (o.active && movedOnlyByJointsOf(model, o.link, c.link))
           names += (names.empty() ? "" : ", ") + o.name;
       std::ostringstream os;
       os << "contacts [" << names << "] put " << rows << " rows on link '" << L.name

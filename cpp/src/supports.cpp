@@ -63,27 +63,21 @@ void checkRowBudget(const RobotModel& model, const std::vector<Contact>& contact
         throw std::invalid_argument("contact '" + c.name + "' is on link '" + model.links()[c.link].name +
                                     "', which support '" + s.name + "' holds still: it cannot be force-controlled");
   }
-  auto subset = [](const std::vector<int>& a, const std::vector<int>& b) {
-    for (int x : a) {
-      bool found = false;
-      for (int y : b) found = found || x == y;
-      if (!found) return false;
-    }
-    return true;
-  };
+  // Hall's condition over supports and contacts together (contacts.hpp: movedOnlyByJointsOf)
   auto check = [&](int link) {
     const Link& L = model.links()[link];
+    auto within = [&](int other) { return movedOnlyByJointsOf(model, other, link); };
     int rows = 0;
     for (const auto& o : supports)
-      if (o.active && subset(model.links()[o.link].support, L.support)) rows += o.rows();
+      if (o.active && within(o.link)) rows += o.rows();
     for (const auto& o : contacts)
-      if (o.active && subset(model.links()[o.link].support, L.support)) rows += o.rows();
+      if (o.active && within(o.link)) rows += o.rows();
     if (rows <= static_cast<int>(L.support.size())) return;
     std::string names;
     for (const auto& o : supports)
-      if (o.active && subset(model.links()[o.link].support, L.support)) names += (names.empty() ? "" : ", ") + o.name;
+      if (o.active && within(o.link)) names += (names.empty() ? "" : ", ") + o.name;
     for (const auto& o : contacts)
-      if (o.active && subset(model.links()[o.link].support, L.support)) names += (names.empty() ? "" : ", ") + o.name;
+      if (o.active && within(o.link)) names += (names.empty() ? "" : ", ") + o.name;
     std::ostringstream os;
     os << "supports and contacts [" << names << "] put " << rows << " rows on link '" << L.name
        << "' and the links before it, but only " << L.support.size()

@@ -81,6 +81,10 @@ void validateContactGeometry(const std::string& name, ContactType type, Vector3d
 /// number (e.g. one row at most on the PUMA's first link). Throws std::invalid_argument.
 void checkControllability(const RobotModel& model, const std::vector<Contact>& contacts);
 
+/// True when every joint that moves link a also moves link b: rows on a can then only be produced by
+/// b's supporting joints (Hall's condition on the kinematic tree, the set-up checks of section 2.4).
+bool movedOnlyByJointsOf(const RobotModel& model, int link_a, int link_b);
+
 /// Total rows of the active contacts.
 int activeRows(const std::vector<Contact>& contacts);
 
