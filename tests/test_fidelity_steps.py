@@ -117,3 +117,30 @@ def test_scene_the_next_edge_shifted_the_last_sample_and_cost_the_tail_free_step
     sm = r["summary"]
     assert sm["settled"] == 12 and sm["median"] <= 0.31
     assert sm["settled_centred"] <= 10
+
+
+def test_4_1_steps_are_lost_while_the_tips_hold_not_while_they_slide():
+    """4.1 under the fidelity table's last variant, the scene's seed: the seven steps before the wrist moves are
+    held (mean slip < 1 mm/s over the segment), their observer's R above the sensor's 0.6 N^2 only by the
+    roughness of the slow slip (< 5 N^2); the last board step's segment runs to the log's end, through the
+    wrist-x sinusoid (slip > 10 mm/s, R > 20 N^2), so it cannot stay in a 0.1 N band (README "Fidelity")."""
+    r = FS.run_steps(scenes=("paper_4_1",), seeds=(1,), mods=F.VARIANTS[-1][1])["paper_4_1"]
+    st, s = r["steps"], r["summary"]
+    assert [round(x["t"]) for x in st] == [1, 3, 5, 7, 9, 11, 13, 15]
+    assert sum(s["causes"].values()) == s["late"] + s["unsettled"]
+    for x in st[:7]:
+        assert x["slip"] < 1.0 and 0.6 < x["R"] < 5.0, x
+    assert st[7]["slip"] > 10.0 and st[7]["R"] > 20.0 and st[7]["cause"] is not None
+    g = s["sensing"]
+    assert sum(m["n"] for m in g.values()) == 8
+
+
+def test_cli_steps_scene_and_variant(capsys):
+    assert F.main(["--steps", "--scene", "paper_4_1", "--variant", str(len(F.VARIANTS)), "--seeds", "1-1"]) == 0
+    out = capsys.readouterr().out
+    assert "| paper_4_1 | 8 |" in out and "paper_4_2" not in out and "on-line R [N^2]" in out
+    for bad in (["--variant", "0"], ["--variant", "x"], ["--variant", "2", "--velocity-aided"],
+                ["--scene", "nope"]):
+        with pytest.raises(SystemExit) as e:
+            F.main(["--steps", "--seeds", "1-1"] + bad)
+        assert e.value.code == 2

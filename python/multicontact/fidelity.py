@@ -3,10 +3,11 @@ three paper experiments under the paper's law and with each remedy added in turn
 issue's goals.
 
     multicontact fidelity [--duration S] [--out FILE]
-    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided [--velocity-stiffness estimated]] [--stiffness-scale S]
-                          [--per-step] [--out FILE]
+    multicontact fidelity --steps [--scene NAME ...] [--variant N | --velocity-aided [--velocity-stiffness estimated]]
+                          [--seeds 1-6] [--stiffness-scale S] [--per-step] [--sensing] [--out FILE]
 
-``--steps``: why each step of 4.2 static / moving settles late or not at all (fidelity_steps.py), under
+``--steps``: why each step of 4.2 static / moving (``--scene``: the scenes named, e.g. paper_4_1) settles
+late or not at all (fidelity_steps.py), under the variant of row N of the table (``--variant N``) or
 the command-aware observer's variant (with ``--velocity-aided``: the velocity-aided one, ``--velocity-stiffness
 estimated``: with its stiffness estimated) over the seeds;
 ``--stiffness-scale``: every contact's model_stiffness times S (a diagnostic, not a remedy: the scenes'
@@ -276,6 +277,18 @@ def _seeds(text: str) -> range:
     return range(lo, hi + 1)
 
 
+def _variant(text: str) -> int:
+    """A row of VARIANTS, 1-based; a bad one is one line from argparse, exit 2."""
+    import argparse
+    try:
+        i = int(text)
+    except ValueError:
+        i = 0
+    if not 1 <= i <= len(VARIANTS):
+        raise argparse.ArgumentTypeError(f"must be a row of the fidelity table, 1-{len(VARIANTS)}, got {text!r}")
+    return i
+
+
 def main(argv=None) -> int:
     ap = Parser(prog="multicontact fidelity",
                 description="The paper's experiments under the paper's law and with each remedy of the Fidelity "
@@ -296,16 +309,28 @@ def main(argv=None) -> int:
     ap.add_argument("--stiffness-scale", type=number(positive=True, unit=""), default=None,
                     help="--steps: every contact's model stiffness times this (a diagnostic)")
     ap.add_argument("--per-step", action="store_true", help="--steps: also one row per step")
+    ap.add_argument("--scene", action="append", choices=EXPERIMENTS, default=None,
+                    help="--steps: the scene (repeat for several; default paper_4_2_static and paper_4_2_moving)")
+    ap.add_argument("--variant", type=_variant, default=None,
+                    help="--steps: the variant of the fidelity table by its row, 1-%d (1 = paper law; instead of "
+                    "--velocity-aided / --velocity-stiffness)" % len(VARIANTS))
+    ap.add_argument("--sensing", action="store_true", help="--steps: also the slip speed, on-line R and sensing "
+                    "variance per group of steps (implied by --scene paper_4_1)")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
     if a.steps:
         from multicontact import fidelity_steps as FS
         if a.velocity_stiffness != "model" and not a.velocity_aided:
             ap.error("--velocity-stiffness needs --velocity-aided")
-        mods = (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ()) + \
-            ((_velocity_stiffness_as(a.velocity_stiffness),) if a.velocity_stiffness != "model" else ()) + \
-            ((_stiffness_scale(a.stiffness_scale),) if a.stiffness_scale is not None else ())
-        text = FS.markdown(FS.run_steps(seeds=a.seeds, mods=mods, progress=sys.stderr), per_step=a.per_step)
+        if a.variant is not None and a.velocity_aided:
+            ap.error("--variant and --velocity-aided exclude each other")
+        base = tuple(VARIANTS[a.variant - 1][1]) if a.variant is not None else \
+            (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ()) + \
+            ((_velocity_stiffness_as(a.velocity_stiffness),) if a.velocity_stiffness != "model" else ())
+        mods = base + ((_stiffness_scale(a.stiffness_scale),) if a.stiffness_scale is not None else ())
+        scenes = tuple(a.scene) if a.scene else ("paper_4_2_static", "paper_4_2_moving")
+        text = FS.markdown(FS.run_steps(scenes=scenes, seeds=a.seeds, mods=mods, progress=sys.stderr),
+                           per_step=a.per_step, sensing=a.sensing or "paper_4_1" in scenes)
         sys.stdout.write(text)
         if a.out is not None and not write_table(a.out, text):
             return 2

@@ -1,7 +1,8 @@
 """Why a step settles late or not at all (issue 11): every force step of a log, its band, when the smoothed
 true force first enters it, its last exit and what the force did there.
 
-    multicontact fidelity --steps [--seeds 1-6] [--velocity-aided] [--stiffness-scale S] [--per-step] [--out FILE]
+    multicontact fidelity --steps [--scene NAME ...] [--variant N] [--seeds 1-6] [--velocity-aided]
+                          [--stiffness-scale S] [--per-step] [--sensing] [--out FILE]
 
 Per step (metrics.py's step_metrics, the band around the COMMANDED force; "late": settled after
 LATE_AFTER, the issue's 0.30 s; "unsettled": not settled to the command) one cause:
@@ -25,7 +26,9 @@ coupling            another contact's command edge within COUPLING_WINDOW before
 ==================  ===========================================================================
 
 Per step also: the mean offset of the force from the command over the hold (HOLD_FROM after the
-edge to the next edge) and the active state p_hat's mean and std there.
+edge to the next edge) and the active state p_hat's mean and std there; the contact's mean slip speed,
+the observer's on-line R and the sensing model's variance (noise + surface roughness) over the segment
+and over its first LATE_AFTER (``--sensing``: per group of steps; 4.1's tips slide over a rough surface).
 """
 from __future__ import annotations
 
@@ -123,6 +126,14 @@ def step_causes(L: dict) -> list[dict]:
                  "offset": float(np.mean(e[nhold:])) if b - a > nhold else float("nan"),
                  "p_hat_mean": float(np.mean(ph[a + nhold:b, j])) if b - a > nhold else float("nan"),
                  "p_hat_std": float(np.std(ph[a + nhold:b, j])) if b - a > nhold else float("nan")}
+            # the sensing at this step (4.1's tips slide and the roughness model adds to the readings): the
+            # contact's mean slip speed, the observer's on-line R and the sensing model's variance (noise +
+            # roughness) over the segment, and the same over its first LATE_AFTER (the transient)
+            nfast = min(b, a + int(round(LATE_AFTER / dt)))
+            for key, col, scale in (("slip", "slip_speed", 1e3), ("R", "R", 1.0), ("sensing_var", "sensing_variance", 1.0)):
+                x = np.asarray(L[col], float)[:, j] * scale if col in L else None
+                r[key] = float(np.mean(x[a:b])) if x is not None else float("nan")
+                r[key + "_transient"] = float(np.mean(x[a:nfast])) if x is not None else float("nan")
             hold = np.arange(a + nhold, b)
             base_n += len(hold)
             base_hits += sum(_slipped_before(ev, int(k), dt) is not None for k in hold[::5]) * 5
@@ -175,7 +186,22 @@ def summary(steps: list[dict], base_rates=()) -> dict:
             "joints": {j: sum(s["cause"] == "stick-slip" and s["joint"] == j for s in steps) for j in (1, 2, 3)},
             "offset": float(np.mean([abs(s["offset"]) for s in steps])),
             "band_trend": float(np.mean([s["pre_trend"] for s in steps if s["cause"] == "band"] or [np.nan])),
-            "base_rate": float(np.mean(base_rates)) if len(base_rates) else float("nan")}
+            "base_rate": float(np.mean(base_rates)) if len(base_rates) else float("nan"),
+            "sensing": {g: _sensing_means([s for s in steps if _group(s) == g]) for g in SENSING_GROUPS}}
+
+
+#: the step groups of the sensing table: settled within LATE_AFTER, and per cause of the others
+SENSING_GROUPS = ("settled <= 0.30 s",) + CAUSES
+
+
+def _group(s: dict) -> str:
+    return s["cause"] if s["cause"] is not None else SENSING_GROUPS[0]
+
+
+def _sensing_means(steps: list[dict]) -> dict:
+    keys = ("slip", "slip_transient", "R", "R_transient", "sensing_var", "sensing_var_transient")
+    return {"n": len(steps), **{k: float(np.mean([s.get(k, np.nan) for s in steps])) if steps else float("nan")
+                                for k in keys}}
 
 
 def run_steps(scenes=("paper_4_2_static", "paper_4_2_moving"), seeds=range(1, 7), mods=None, progress=None) -> dict:
@@ -206,7 +232,9 @@ def run_steps(scenes=("paper_4_2_static", "paper_4_2_moving"), seeds=range(1, 7)
     return res
 
 
-def markdown(res: dict, per_step: bool = False) -> str:
+def markdown(res: dict, per_step: bool = False, sensing: bool = False) -> str:
+    """The summary table per scene; ``sensing``: also the mean slip speed, on-line R and sensing variance of the
+    steps per group (settled early, or the cause of the others); ``per_step``: one row per step."""
     head = ("| scene | steps | settled <= 0.30 s | late | unsettled | median [s] | band | never | drift | "
             "stick-slip (joints 1/2/3) [base rate] | ripple | coupling | mean abs hold offset [N] | settled with a "
             "centred mean past the next edge (median [s]) | mean abs shift of the last sample by it [N] |")
@@ -219,10 +247,20 @@ def markdown(res: dict, per_step: bool = False) -> str:
                      f"({jt[1]}/{jt[2]}/{jt[3]}) [{100 * s['base_rate']:.0f} %] | {c['ripple']} | {c['coupling']} | "
                      f"{s['offset']:.3f} | {s['settled_centred']} ({s['median_centred']:.2f}) | "
                      f"{s['lookahead']:.3f} |")
+    if sensing:
+        lines += ["", "| scene | steps | slip speed [mm/s], segment / first 0.3 s | on-line R [N^2], segment / first "
+                  "0.3 s | sensing model's variance (noise + roughness) [N^2], segment / first 0.3 s |", "|" + "---|" * 5]
+        for name, r in res.items():
+            for g, m in r["summary"]["sensing"].items():
+                if m["n"]:
+                    lines.append(f"| {name} | {g}: {m['n']} | {m['slip']:.1f} / {m['slip_transient']:.1f} | "
+                                 f"{m['R']:.2f} / {m['R_transient']:.2f} | {m['sensing_var']:.2f} / "
+                                 f"{m['sensing_var_transient']:.2f} |")
     if per_step:
         lines += ["", "| scene | seed | contact | t [s] | band [%] | first in [s] | settled [s] | last exit [s] | cause | "
                   "drift / ripple at the exit [N] | hold offset [N] | p_hat mean / std | shift of the last sample [N] | "
-                  "settled with the centred mean [s] |", "|" + "---|" * 14]
+                  "settled with the centred mean [s] |" + (" slip [mm/s] / R [N^2], segment |" if sensing else ""),
+                  "|" + "---|" * (15 if sensing else 14)]
         f = lambda v: "-" if v is None else f"{v:.3f}"  # noqa: E731
         for name, r in res.items():
             for s in r["steps"]:
@@ -233,5 +271,6 @@ def markdown(res: dict, per_step: bool = False) -> str:
                              f"{f(s['first_in'])} | {f(s['settling_time_command'])} | {f(s['last_exit'])} | {cause} | "
                              f"{s['drift']:+.2f} / {s['ripple']:+.2f} | {s['offset']:+.3f} | "
                              f"{s['p_hat_mean']:+.3f} / {s['p_hat_std']:.3f} | {s['lookahead']:+.3f} | "
-                             f"{f(s['settled_centred'])} |")
+                             f"{f(s['settled_centred'])} |" +
+                             (f" {s.get('slip', np.nan):.1f} / {s.get('R', np.nan):.2f} |" if sensing else ""))
     return "\n".join(lines) + "\n"
