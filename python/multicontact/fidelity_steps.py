@@ -28,7 +28,7 @@ coupling            another contact's command edge within COUPLING_WINDOW before
 Per step also: the mean offset of the force from the command over the hold (HOLD_FROM after the
 edge to the next edge) and the active state p_hat's mean and std there; the contact's mean slip speed,
 the observer's on-line R and the sensing model's variance (noise + surface roughness) over the segment
-and over its first LATE_AFTER (``--sensing``: per group of steps; 4.1's tips slide over a rough surface).
+and over its first LATE_AFTER (``--sensing``: their medians per group of steps; 4.1's tips slide over a rough surface).
 """
 from __future__ import annotations
 
@@ -200,7 +200,8 @@ def _group(s: dict) -> str:
 
 def _sensing_means(steps: list[dict]) -> dict:
     keys = ("slip", "slip_transient", "R", "R_transient", "sensing_var", "sensing_var_transient")
-    return {"n": len(steps), **{k: float(np.mean([s.get(k, np.nan) for s in steps])) if steps else float("nan")
+    # medians: 4.1's last board step runs through the wrist's sinusoid (tens of mm/s, R ~50 N^2) and would set a mean
+    return {"n": len(steps), **{k: float(np.median([s.get(k, np.nan) for s in steps])) if steps else float("nan")
                                 for k in keys}}
 
 
@@ -248,8 +249,9 @@ def markdown(res: dict, per_step: bool = False, sensing: bool = False) -> str:
                      f"{s['offset']:.3f} | {s['settled_centred']} ({s['median_centred']:.2f}) | "
                      f"{s['lookahead']:.3f} |")
     if sensing:
-        lines += ["", "| scene | steps | slip speed [mm/s], segment / first 0.3 s | on-line R [N^2], segment / first "
-                  "0.3 s | sensing model's variance (noise + roughness) [N^2], segment / first 0.3 s |", "|" + "---|" * 5]
+        lines += ["", "| scene | steps (medians over them:) | slip speed [mm/s], segment / first 0.3 s | on-line R "
+                  "[N^2], segment / first 0.3 s | sensing model's variance (noise + roughness) [N^2], segment / first "
+                  "0.3 s |", "|" + "---|" * 5]
         for name, r in res.items():
             for g, m in r["summary"]["sensing"].items():
                 if m["n"]:
