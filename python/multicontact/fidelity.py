@@ -299,8 +299,8 @@ def main(argv=None) -> int:
     ap.add_argument("--duration", type=number(positive=True, unit="seconds"), default=None,
                     help="simulated time per run [s] (default: each scenario's; goals are judged only then)")
     ap.add_argument("-o", "--out", type=Path, default=None, help="also write the table to this markdown file")
-    ap.add_argument("--steps", action="store_true", help="instead: why each step of 4.2 static / moving settles late "
-                    "or not at all (multicontact.fidelity_steps), per cause")
+    ap.add_argument("--steps", action="store_true", help="instead: why each step of 4.2 static / moving (or the --scene "
+                    "named) settles late or not at all (multicontact.fidelity_steps), per cause")
     ap.add_argument("--seeds", type=_seeds, default=range(1, 7), help="--steps: noise seeds, FIRST-LAST (default 1-6)")
     ap.add_argument("--velocity-aided", action="store_true", help="--steps: the velocity-aided observer's variant")
     ap.add_argument("--velocity-stiffness", choices=("model", "estimated"), default="model",
