@@ -78,12 +78,19 @@ def test_a_step_is_judged_before_the_next_edge():
     assert (s["settled"], s["settled_centred"]) == (2, 1)
 
 
-def test_the_scene_causes_account_for_every_late_step():
-    r = FS.run_steps(scenes=("paper_4_2_static",), seeds=(2,))["paper_4_2_static"]
-    s = r["summary"]
-    assert s["steps"] == 12
+def test_the_scene_causes_are_the_readmes():
+    """4.2 static, the scene's seed: under the command-aware observer the force's slow wander (drift) is
+    the largest cause of the late steps; with the rate from the encoders (velocity aid) no band and no
+    stick-slip cause is left, the joints stay at rest (slip base rate 0) and the late steps approach the
+    command from below (the tail of the model k_s in the rate: README "Fidelity")."""
+    s = FS.run_steps(scenes=("paper_4_2_static",), seeds=(2,))["paper_4_2_static"]["summary"]
+    assert s["steps"] == 12 and s["fast"] + s["late"] + s["unsettled"] == 12
     assert sum(s["causes"].values()) == s["late"] + s["unsettled"]
-    assert s["fast"] + s["late"] + s["unsettled"] == 12
+    assert s["causes"]["drift"] > max(n for c, n in s["causes"].items() if c != "drift")
+    base = (F._compensate, F._extract, F._command_aware, F._velocity_aided)
+    v = FS.run_steps(scenes=("paper_4_2_static",), seeds=(2,), mods=base)["paper_4_2_static"]["summary"]
+    assert v["unsettled"] == 0 and v["causes"]["band"] == v["causes"]["stick-slip"] == 0
+    assert v["base_rate"] == 0.0 and v["offset"] > 0.05
 
 
 def test_cli_steps(capsys):
@@ -99,6 +106,17 @@ def test_cli_bad_seeds():
     with pytest.raises(SystemExit) as e:
         F.main(["--steps", "--seeds", "2-2", "--stiffness-scale", "0"])
     assert e.value.code == 2
+
+
+@pytest.mark.parametrize("opt", [["--seeds", "1-2"], ["--velocity-aided"], ["--velocity-stiffness", "estimated"],
+                                 ["--per-step"], ["--scene", "paper_4_1"], ["--variant", "2"], ["--sensing"]])
+def test_cli_step_options_without_steps_are_an_error(opt, capsys):
+    """The per-step options mean nothing to the table: one line and exit 2 before anything runs, not a
+    26 s run that drops them."""
+    with pytest.raises(SystemExit) as e:
+        F.main(opt)
+    assert e.value.code == 2
+    assert f"{opt[0]} needs --steps" in capsys.readouterr().err
 
 
 def test_scene_the_next_edge_shifted_the_last_sample_and_cost_the_tail_free_steps():

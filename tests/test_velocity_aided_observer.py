@@ -120,7 +120,7 @@ def test_4_2_static_settles_to_the_command_with_less_coupling():
     """4.2 static, the scene's seed, on top of friction compensation, extraction and the command-aware
     observer (the fidelity table's rows): 12 of 12 steps settle to the command with the velocity aid
     against 10 without, the largest coupling peak 0.44 against 1.15 N, the largest steady-state error
-    0.13 against 0.26 N."""
+    0.13 against 0.27 N."""
     rows = []
     for velocity in (False, True):
         d, path = _scene("paper_4_2_static", velocity)

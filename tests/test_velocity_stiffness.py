@@ -109,7 +109,7 @@ def test_scenario_key_only_with_the_velocity_aid():
 
 def test_4_2_static_settles_faster_with_the_estimated_stiffness():
     """4.2 static, the scene's seed, the velocity-aided variant: every step settles to the command either way;
-    the median falls from 0.48 to 0.35 s with k_v estimated (the tail), coupling and steady-state error stay
+    the median falls from 0.48 to 0.34 s with k_v estimated (the tail), coupling and steady-state error stay
     within the goals."""
     rows = []
     for estimated in (False, True):

@@ -211,7 +211,8 @@ def goals_met(name: str, r: dict) -> list[str]:
     if r["settled"] < n:
         miss.append(f"settled {r['settled']} of {r['steps']} (goal >= {n} of {of})")
     if med is not None and not r["median"] <= med:
-        miss.append(f"median {r['median']:.2f} s (goal <= {med:.2f})")
+        got = f"{r['median']:.2f} s" if r["median"] == r["median"] else "none settled"
+        miss.append(f"median {got} (goal <= {med:.2f})")
     if ss is not None and not r["ss_error"] <= ss:
         miss.append(f"ss error {r['ss_error']:.2f} N (goal <= {ss:.2f})")
     if cp is not None and not r["coupling"] <= cp:
@@ -301,9 +302,9 @@ def main(argv=None) -> int:
     ap.add_argument("-o", "--out", type=Path, default=None, help="also write the table to this markdown file")
     ap.add_argument("--steps", action="store_true", help="instead: why each step of 4.2 static / moving (or the --scene "
                     "named) settles late or not at all (multicontact.fidelity_steps), per cause")
-    ap.add_argument("--seeds", type=_seeds, default=range(1, 7), help="--steps: noise seeds, FIRST-LAST (default 1-6)")
+    ap.add_argument("--seeds", type=_seeds, default=None, help="--steps: noise seeds, FIRST-LAST (default 1-6)")
     ap.add_argument("--velocity-aided", action="store_true", help="--steps: the velocity-aided observer's variant")
-    ap.add_argument("--velocity-stiffness", choices=("model", "estimated"), default="model",
+    ap.add_argument("--velocity-stiffness", choices=("model", "estimated"), default=None,
                     help="--steps (with --velocity-aided): the velocity measurement's stiffness (the scenario key "
                     "observer_velocity_stiffness)")
     ap.add_argument("--stiffness-scale", type=number(positive=True, unit=""), default=None,
@@ -318,6 +319,13 @@ def main(argv=None) -> int:
                     "variance per group of steps (implied by --scene paper_4_1)")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
+    if not a.steps:  # the per-step options mean nothing to the table: say so rather than drop them
+        for opt in ("seeds", "velocity_aided", "velocity_stiffness", "stiffness_scale", "per_step", "scene",
+                    "variant", "sensing"):
+            if getattr(a, opt) not in (None, False):
+                ap.error(f"--{opt.replace('_', '-')} needs --steps")
+    a.seeds = a.seeds if a.seeds is not None else range(1, 7)
+    a.velocity_stiffness = a.velocity_stiffness or "model"
     if a.steps:
         from multicontact import fidelity_steps as FS
         if a.velocity_stiffness != "model" and not a.velocity_aided:

@@ -261,14 +261,13 @@ def main(argv=None) -> int:
                          q_f=args.q[0], scene=args.scene)
             return 0
         if args.scene:
-            print("error: --scene needs --tradeoff", file=sys.stderr)
+            print("multicontact: error: --scene needs --tradeoff", file=sys.stderr)
             return 2
-            return 0
         run_report(args.settling_time, args.ks, args.h, args.delay, args.noise, args.seed,
                    args.step, tuple(args.q), args.window, t_post=args.duration,
                    runs=args.runs)
     except ValueError as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"multicontact: error: {e}", file=sys.stderr)
         return 2
     return 0
 
