@@ -8,7 +8,7 @@ variant below and prints one markdown table: a row per variant, and for every co
 median and max settling time [s] of the steps that settle, how many steps do not, the
 median overshoot [%] and the max |steady-state error| of the TRUE normal force [N] over the
 contact's force steps (as ``multicontact.metrics.compute_metrics`` measures them: true force
-smoothed by a centred 50 ms moving average, band max(2 % of the step, 3 std of the force over
+smoothed by a 50 ms moving average that reads no sample past the step's next edge, band max(2 % of the step, 3 std of the force over
 the 0.3 s before the edge); a step whose band would exceed 5 % of the step, or that is not
 inside it by the next edge, is "not settled"), plus the contact's loss of contact [% of the
 samples after 0.5 s].  The designed settling time is 0.23 s.
