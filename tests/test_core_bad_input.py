@@ -78,6 +78,54 @@ def test_non_finite_state_gives_status_and_zero_torque(ctrl, bad):
         ctrl.robot.dynamics(q, np.zeros(6))
 
 
+def test_an_encoder_glitch_holds_the_last_torque_then_gives_zero():
+    """A cycle whose state cannot be used (NaN q) does not drop the arm: the last torque is held for
+    bad_state_hold_cycles cycles in a row, then zero (motors off); a good cycle resets the count."""
+    robot = mc.load_robot("puma560")
+    c = mc.Controller(robot, bad_state_hold_cycles=3)
+    c.set_posture(Q, 0.0, 10.0)
+    v = np.array([0.1, -0.2, 0.1, 0.3, 0.0, -0.1])
+    assert c.compute_torques(Q, v, np.zeros(0), np.zeros(0)) == 0
+    good = c.tau.copy()
+    assert np.abs(good).max() > 1.0  # gravity
+    bad = Q.copy()
+    bad[1] = np.nan
+    for _ in range(3):
+        assert c.compute_torques(bad, v, np.zeros(0), np.zeros(0)) & mc.Status.NON_FINITE_STATE
+        np.testing.assert_array_equal(c.tau, good)
+    c.compute_torques(bad, v, np.zeros(0), np.zeros(0))
+    assert np.all(c.tau == 0.0)
+    assert c.compute_torques(Q, v, np.zeros(0), np.zeros(0)) == 0  # the state is back
+    np.testing.assert_allclose(c.tau, good, rtol=0, atol=1e-12)
+    c.compute_torques(bad, v, np.zeros(0), np.zeros(0))
+    np.testing.assert_array_equal(c.tau, good)  # counted afresh
+    with pytest.raises(ValueError, match="bad_state_hold_cycles"):
+        mc.Controller(robot, bad_state_hold_cycles=-1)
+
+
+def test_a_position_beyond_the_joint_limits_is_flagged_not_obeyed():
+    """q beyond its joint limits by more than 10 % of the range is no reading the robot can give:
+    INPUT_OUT_OF_RANGE, the torque that of the state as given (nothing to clamp a measurement to);
+    a floating base's quaternion off unit norm likewise, and its position entries have no bound."""
+    robot = mc.load_robot("puma560")
+    c = mc.Controller(robot)
+    lo, hi = np.array(robot.lower_limits), np.array(robot.upper_limits)
+    for j, margin, flagged in [(1, 0.05, False), (1, 0.15, True), (4, -0.15, True)]:
+        q = Q.copy()
+        q[j] = (hi[j] + margin * (hi[j] - lo[j])) if margin > 0 else (lo[j] + margin * (hi[j] - lo[j]))
+        st = c.compute_torques(q, np.zeros(6), np.zeros(0), np.zeros(0))
+        assert bool(st & mc.Status.INPUT_OUT_OF_RANGE) == flagged, (j, margin)
+        assert np.isfinite(c.tau).all() and np.abs(c.tau).max() > 0
+    assert c.compute_torques(Q + 1e6, np.zeros(6), np.zeros(0), np.zeros(0)) & mc.Status.INPUT_OUT_OF_RANGE
+    g1 = mc.load_robot("g1")
+    cf = mc.Controller(g1)
+    q = np.array(g1.neutral())
+    q[:3] = [5.0, -3.0, 0.8]  # the base far from the origin: no bound
+    assert not cf.compute_torques(q, np.zeros(g1.nv), np.zeros(0), np.zeros(0)) & mc.Status.INPUT_OUT_OF_RANGE
+    q[3:7] *= 0.42
+    assert cf.compute_torques(q, np.zeros(g1.nv), np.zeros(0), np.zeros(0)) & mc.Status.INPUT_OUT_OF_RANGE
+
+
 def test_non_finite_commands_are_zeroed(ctrl):
     status = ctrl.compute_torques(Q, np.zeros(6), np.array([np.nan]), np.array([5.0]))
     assert status & mc.Status.NON_FINITE_COMMAND

@@ -390,12 +390,13 @@ void bind_core(nb::module_& m) {
                           const std::string& task_rank_strategy, double contact_tolerance,
                           double task_tolerance, double max_effective_mass, double max_effective_inertia,
                           int max_support_rows, double max_joint_speed, double max_force_command,
-                          double safe_stop_damping, int sensor_fault_cycles) {
+                          double safe_stop_damping, int sensor_fault_cycles, int bad_state_hold_cycles) {
              ControllerOptions o;
              o.max_joint_speed = max_joint_speed;
              o.max_force_command = max_force_command;
              o.safe_stop_damping = safe_stop_damping;
              o.sensor_fault_cycles = sensor_fault_cycles;
+             o.bad_state_hold_cycles = bad_state_hold_cycles;
              o.max_contact_rows = max_contact_rows;
              o.max_task_rows = max_task_rows;
              o.max_support_rows = max_support_rows;
@@ -417,6 +418,7 @@ void bind_core(nb::module_& m) {
            "max_force_command"_a = kDefaultOptions.max_force_command,
            "safe_stop_damping"_a = kDefaultOptions.safe_stop_damping,
            "sensor_fault_cycles"_a = kDefaultOptions.sensor_fault_cycles,
+           "bad_state_hold_cycles"_a = kDefaultOptions.bad_state_hold_cycles,
            "Options as ControllerOptions (controller.hpp), whose defaults these are.")
       .def_prop_ro("robot", [](const Controller& c) {
         return std::const_pointer_cast<RobotModel>(c.robotPtr());

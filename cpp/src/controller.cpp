@@ -32,6 +32,8 @@ ControllerOptions sized(ControllerOptions o, const RobotModel& robot) {
     throw std::invalid_argument("safe_stop_damping must be finite and >= 0");
   if (o.sensor_fault_cycles < 0)
     throw std::invalid_argument("sensor_fault_cycles must be >= 0 (0: never)");
+  if (o.bad_state_hold_cycles < 0)
+    throw std::invalid_argument("bad_state_hold_cycles must be >= 0 (0: zero torque at once)");
   return o;
 }
 
@@ -71,6 +73,25 @@ VectorXd modelTorqueLimits(const RobotModel& robot) {
   for (int a = 0; a < robot.na(); ++a) l(a) = robot.effortLimit()(act[a]);
   return l;
 }
+// The joint limits widened by 10 % of their range; +-inf where a configuration entry has no
+// real limit (the free-flyer's position and quaternion, a continuous joint's cos / sin pair).
+void positionBounds(const RobotModel& robot, VectorXd& lo, VectorXd& hi) {
+  const double inf = std::numeric_limits<double>::infinity();
+  lo = VectorXd::Constant(robot.nq(), -inf);
+  hi = VectorXd::Constant(robot.nq(), inf);
+  std::vector<bool> bounded(robot.nq(), true);
+  if (robot.floatingBase())
+    for (int i = 0; i < 7 && i < robot.nq(); ++i) bounded[i] = false;
+  for (const auto& j : robot.joints())
+    if (j.continuous)
+      for (int i = 0; i < 2; ++i) bounded[j.idx_q + i] = false;
+  for (int i = 0; i < robot.nq(); ++i) {
+    const double l = robot.lowerLimits()(i), u = robot.upperLimits()(i);
+    if (!bounded[i] || !std::isfinite(l) || !std::isfinite(u) || !(u > l) || u - l > 1e10) continue;
+    lo(i) = l - 0.1 * (u - l);
+    hi(i) = u + 0.1 * (u - l);
+  }
+}
 VectorXd speedBounds(const RobotModel& robot, const ControllerOptions& o) {
   VectorXd b(robot.nv());
   for (int i = 0; i < robot.nv(); ++i)
@@ -82,7 +103,9 @@ VectorXd speedBounds(const RobotModel& robot, const ControllerOptions& o) {
 ControllerModel::ControllerModel(std::shared_ptr<const RobotModel> r, ControllerOptions o)
     : robot(std::move(r)), options(sized(o, checked(robot))),
       torque_limit(modelTorqueLimits(*robot)),
-      speed_bound(speedBounds(*robot, options)) {}
+      speed_bound(speedBounds(*robot, options)) {
+  positionBounds(*robot, position_lo, position_hi);
+}
 
 ControllerData::ControllerData(const ControllerModel& model)
     : robot(*model.robot),
@@ -136,6 +159,12 @@ void zeroOutput(ControllerData& d) {
   d.tau_posture.setZero();
 }
 
+// A cycle without a usable state: the last torque for up to bad_state_hold_cycles cycles in a
+// row (an encoder glitch must not drop the arm under gravity), then zero.
+void holdOrZeroOutput(const ControllerModel& model, ControllerData& d) {
+  if (d.bad_state_cycles++ >= model.options.bad_state_hold_cycles) zeroOutput(d);
+}
+
 // out += sign J^T x for the first `rows` rows of a row-major J: one contiguous axpy per row
 // (a few rows: Eigen's general matrix-vector product costs more than the arithmetic).
 void addTransposed(const RowMatrixXd& J, int rows, const double* x, double sign, VectorXd& out) {
@@ -148,7 +177,16 @@ void addTransposed(const RowMatrixXd& J, int rows, const double* x, double sign,
   }
 }
 
-// State checks and the dynamics; false (tau = 0) on a bad state. |q_dot| beyond its bound
+// q beyond its widened joint limits, or a base quaternion off unit norm: flagged, not obeyed
+// (there is nothing to clamp a measurement to; the dynamics use it as given).
+void checkPosition(const ControllerModel& model, ControllerData& d, const Eigen::Ref<const VectorXd>& q) {
+  bool out = false;
+  for (Eigen::Index i = 0; i < q.size(); ++i) out = out || q(i) < model.position_lo(i) || q(i) > model.position_hi(i);
+  if (model.robot->floatingBase()) out = out || std::abs(q.segment<4>(3).squaredNorm() - 1.0) > 1e-3;
+  if (out) d.status |= kInputOutOfRange;
+}
+
+// State checks and the dynamics; false (the last torque held, then zero) on a bad state. |q_dot| beyond its bound
 // is clamped (kInputOutOfRange): a reading that the robot cannot reach is not obeyed.
 bool beginCycle(const ControllerModel& model, ControllerData& d, const Eigen::Ref<const VectorXd>& q,
                 const Eigen::Ref<const VectorXd>& qdot) {
@@ -169,10 +207,14 @@ bool beginCycle(const ControllerModel& model, ControllerData& d, const Eigen::Re
     } else {
       ok = computeDynamics(robot, d.robot, q, qdot);
     }
-    if (ok) return true;
+    if (ok) {
+      d.bad_state_cycles = 0;
+      checkPosition(model, d, q);
+      return true;
+    }
     d.status |= kDynamicsFailed;
   }
-  zeroOutput(d);
+  holdOrZeroOutput(model, d);
   return false;
 }
 
@@ -516,6 +558,18 @@ void reportAppliedCommands(const ControllerModel& model, ControllerData& d) {
   }
 }
 
+// Force inputs of the wrong size (e.g. a contact switched on without resizing the caller's
+// vectors): this cycle runs the safe-stop law (gravity held, damping only; not latched), which
+// needs only the state, rather than zero torque.
+std::uint32_t safeStopCycle(const ControllerModel& model, ControllerData& d, const Eigen::Ref<const VectorXd>& q,
+                            const Eigen::Ref<const VectorXd>& qdot) {
+  d.status |= kBadSize;
+  if (!beginCycle(model, d, q, qdot)) return d.status;
+  stackRows(model, d);
+  finishCycle(model, d, true);
+  return d.status;
+}
+
 }  // namespace
 
 std::uint32_t computeTorques(const ControllerModel& model, ControllerData& d,
@@ -523,11 +577,7 @@ std::uint32_t computeTorques(const ControllerModel& model, ControllerData& d,
                              const Eigen::Ref<const VectorXd>& f_star, const Eigen::Ref<const VectorXd>& f_hat) {
   d.status = kOk;
   const int m_in = activeRows(model.contacts);
-  if (f_star.size() != m_in || f_hat.size() != m_in) {
-    d.status |= kBadSize;
-    zeroOutput(d);
-    return d.status;
-  }
+  if (f_star.size() != m_in || f_hat.size() != m_in) return safeStopCycle(model, d, q, qdot);
   if (!beginCycle(model, d, q, qdot)) return d.status;
   stackRows(model, d);
   ContactSpace& cs = d.contact;
@@ -554,11 +604,7 @@ std::uint32_t update(const ControllerModel& model, ControllerData& d,
                      const Eigen::Ref<const VectorXd>& f_measured, const Eigen::Ref<const VectorXd>& f_desired) {
   d.status = kOk;
   const int m_in = activeRows(model.contacts);
-  if (f_measured.size() != m_in || f_desired.size() != m_in) {
-    d.status |= kBadSize;
-    zeroOutput(d);
-    return d.status;
-  }
+  if (f_measured.size() != m_in || f_desired.size() != m_in) return safeStopCycle(model, d, q, qdot);
   if (!beginCycle(model, d, q, qdot)) return d.status;
   if (!d.safe_stop) stepLifecycles(model, d, f_measured, f_desired);
   if (d.safe_stop) {  // latched (also entered just now by a failed hold)

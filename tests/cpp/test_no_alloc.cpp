@@ -99,11 +99,14 @@ int main() {
     q(1) = keep;
   });
 
-  // wrong sizes (the C++ API: Python checks them before): never a throw, kBadSize, tau = 0
+  // wrong sizes (the C++ API: Python checks them before): never a throw, kBadSize; a wrong q or
+  // q_dot holds the last torque (bad_state_hold_cycles), a wrong force vector runs the safe-stop law
+  VectorXd held = a.ctrl->data().tau;
   counted("PUMA560: wrong-size q / q_dot / f (kBadSize, no throw)", 300, [&](long k) {
     Controller& c = *a.ctrl;
     const int m = c.contactRows();
     std::uint32_t s = 0;
+    held = c.data().tau;
     try {
       if (k % 3 == 0) s = c.update(a.q[0].head(5), a.v[0], a.f_measured.head(m), a.f_desired.head(m));
       if (k % 3 == 1) s = c.update(a.q[0], a.v[0].head(4), a.f_measured.head(m), a.f_desired.head(m));
@@ -112,11 +115,30 @@ int main() {
       std::printf("update threw on a wrong size\n");
       ++failures;
     }
-    if (!(s & kBadSize) || c.data().tau.cwiseAbs().maxCoeff() != 0.0) {
+    const bool as_expected = k % 3 == 2 ? c.data().tau.allFinite() && c.data().tau.cwiseAbs().maxCoeff() > 0.0
+                                        : (c.data().tau - held).cwiseAbs().maxCoeff() == 0.0;
+    if (!(s & kBadSize) || !as_expected) {
       std::printf("wrong size (case %ld): status %u, |tau| %g\n", k % 3, s, c.data().tau.cwiseAbs().maxCoeff());
       ++failures;
     }
   });
+  {  // the wrong-size force vector's cycle is the latched safe stop's law, without latching it
+    Controller& c = *a.ctrl;
+    const int m = c.contactRows();
+    c.clearSafeStop();  // (the NaN readings above may have latched it)
+    c.update(a.q[0], a.v[0], a.f_measured.head(m - 1), a.f_desired.head(m));
+    const VectorXd bad = c.data().tau;
+    const bool latched = c.data().safe_stop;
+    c.requestSafeStop();
+    c.update(a.q[0], a.v[0], a.f_measured.head(m), a.f_desired.head(m));
+    const double diff = (c.data().tau - bad).cwiseAbs().maxCoeff();
+    c.clearSafeStop();
+    if (latched || !(diff <= 1e-9 * (1.0 + bad.cwiseAbs().maxCoeff())) || !(bad.cwiseAbs().maxCoeff() > 0.0)) {
+      std::printf("wrong-size force vector: latched %d, |tau - safe stop's| %g, |tau| %g\n", latched, diff,
+                  bad.cwiseAbs().maxCoeff());
+      ++failures;
+    }
+  }
 
   counted("humanoid31: states, head contact off/on", 2000, [&](long k) {
     Controller& c = *b.ctrl;

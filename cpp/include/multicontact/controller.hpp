@@ -74,6 +74,10 @@ struct ControllerOptions {
   double safe_stop_damping = 10.0;
   /// Consecutive cycles with a SensorFault on one contact before the safe stop (0: never).
   int sensor_fault_cycles = 50;
+  /// A cycle whose q or q_dot cannot be used (wrong size, not finite, A not positive definite)
+  /// holds the last torque for up to this many consecutive cycles (a glitch: the robot has
+  /// hardly moved), then gives zero (the motors off; brakes are the robot's business).
+  int bad_state_hold_cycles = 10;
 };
 
 /// Why the safe stop was entered (bits; ControllerData::safe_stop_reason).
@@ -105,6 +109,10 @@ struct ControllerModel {
   VectorXd torque_limit;
   /// Per velocity index: the |q_dot| bound (ControllerOptions::max_joint_speed).
   VectorXd speed_bound;
+  /// Per configuration entry: q beyond [position_lo, position_hi] (the joint limits widened by
+  /// 10 % of their range; +-inf for a free-flyer's entries and unbounded joints) is no reading
+  /// the robot can give: flagged (kInputOutOfRange), as is a base quaternion off unit norm.
+  VectorXd position_lo, position_hi;
   /// Joint friction compensation (joint_friction.hpp; off by default): added to tau as a
   /// compensation term (like h, never scaled by the limits), off in the safe stop.
   bool joint_friction_on = false;
@@ -139,6 +147,7 @@ struct ControllerData {
   std::uint32_t status = kOk;
   // --- limits and the safe stop ---
   bool safe_stop = false;              ///< latched until Controller::clearSafeStop
+  int bad_state_cycles = 0;            ///< consecutive cycles with an unusable state (tau held)
   std::uint32_t safe_stop_reason = 0;  ///< SafeStopReason bits
   TorqueScaling scaling;               ///< the factors the torque limits applied this cycle
   VectorXd qdot_bounded;               ///< q_dot clamped to its bounds (nv scratch)

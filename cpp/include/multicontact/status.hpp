@@ -8,9 +8,11 @@ namespace multicontact {
 
 enum Status : std::uint32_t {
   kOk = 0,
-  kNonFiniteState = 1u << 0,      ///< q or q_dot not finite: torque set to zero
-  kBadSize = 1u << 1,             ///< an input had the wrong size: torque set to zero
-  kDynamicsFailed = 1u << 2,      ///< A not positive definite: torque set to zero
+  kNonFiniteState = 1u << 0,      ///< q or q_dot not finite: the last torque held
+                                  ///< (ControllerOptions::bad_state_hold_cycles), then zero
+  kBadSize = 1u << 1,             ///< an input had the wrong size: force vectors: the safe-stop
+                                  ///< law this cycle (gravity held, damping); q or q_dot: as above
+  kDynamicsFailed = 1u << 2,      ///< A not positive definite: the last torque held, then zero
   kContactRankDeficient = 1u << 3,///< Lambda_c^-1 ill-conditioned: regularised (see report)
   kTaskRankDeficient = 1u << 4,   ///< Lambda_mc^-1 ill-conditioned: regularised
   kNonFiniteCommand = 1u << 5,    ///< a non-finite f_c^*, f_c_hat or desired force: row zeroed
@@ -35,7 +37,9 @@ enum Status : std::uint32_t {
   kContactLost = 1u << 20,        ///< a life-cycle contact is lost (out of the contact space, held)
   kSafeStop = 1u << 21,           ///< safe stop (latched): gravity held, damping only
   kInputOutOfRange = 1u << 22,    ///< |q_dot| or a force command beyond its bound: clamped; a measured
-                                  ///< tangential force not finite or beyond its bound: not obeyed
+                                  ///< tangential force not finite or beyond its bound: not obeyed;
+                                  ///< q beyond its joint limits by > 10 % of the range, or a base
+                                  ///< quaternion off unit norm: flagged
   kSensorFault = 1u << 23,        ///< a force controller reported a SensorFault on its reading
 };
 
