@@ -15,7 +15,8 @@
 // Prints per set-up median and p99 per cycle, ratios full / floor, full / dense (medians),
 // p99 / median and, for rank-deficient variants, the cost relative to the nominal set-up
 // ((full / floor) / (full / floor of the nominal set-up)); checks that
-// the full and dense torques agree to 1e-10; fits the scaling exponent over each series.
+// the full and dense torques agree to 1e-10 and prints a digest of the full torques' bits (two
+// builds that compute the same results print the same digests); fits the scaling exponent over each series.
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
@@ -23,6 +24,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -51,6 +53,7 @@ struct Result {
   Stats floor{}, full{}, dense{};
   double nominal = 0.0;  // (rank variants) the nominal set-up's full / floor, else 0
   double torque_diff = 0.0;
+  std::uint64_t digest = 0;  // FNV-1a of the full torques' bits over the states (equal builds, equal digest)
   std::uint32_t status = 0;  // status bits seen over the timed cycles
 };
 
@@ -60,13 +63,17 @@ bool with_dense = true;  // false (third argument "profile"): no comparator loop
 
 // Largest |tau_full - tau_dense| / (1 + |tau|_inf) over the states, with the law's inputs
 // given (computeTorques: no force-controller state in between).
-double compareWithDense(mcbench::Setup& s) {
+double compareWithDense(mcbench::Setup& s, std::uint64_t& digest) {
   Controller& c = *s.ctrl;
   double worst = 0.0;
+  digest = 1469598103934665603ull;
   for (size_t i = 0; i < s.q.size(); ++i) {
     setFactorizationOverride(Factorization::Auto);
     c.computeTorques(s.q[i], s.v[i], s.f_desired, s.f_measured);
     const VectorXd tau = c.torque();
+    const auto* bytes = reinterpret_cast<const unsigned char*>(tau.data());
+    for (size_t b = 0; b < sizeof(double) * static_cast<size_t>(tau.size()); ++b)
+      digest = (digest ^ bytes[b]) * 1099511628211ull;
     setFactorizationOverride(Factorization::Dense);
     c.computeTorques(s.q[i], s.v[i], s.f_desired, s.f_measured);
     worst = std::max(worst, (c.torque() - tau).cwiseAbs().maxCoeff() / (1.0 + tau.cwiseAbs().maxCoeff()));
@@ -91,7 +98,7 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
   r.name = s.name;
   r.nv = s.robot->nv();
   r.nominal = nominal;
-  r.torque_diff = compareWithDense(s);
+  r.torque_diff = compareWithDense(s, r.digest);
   std::vector<double> floor_t, full_t, dense_t;
   floor_t.reserve(rounds * n);
   full_t.reserve(rounds * n);
@@ -144,8 +151,9 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
   // against the nominal set-up through each one's own floor (the same robot, so the same floor
   // work), which cancels the machine's load drift between the two measurements
   if (nominal > 0) std::printf(", cost / nominal set-up's %.2f", r.full.median / r.floor.median / nominal);
-  std::printf("\n  torques full vs dense: max |difference| / (1 + |tau|) = %.1e%s\n\n", r.torque_diff,
-              r.torque_diff <= 1e-10 ? "" : "  FAILED (> 1e-10)");
+  std::printf("\n  torques full vs dense: max |difference| / (1 + |tau|) = %.1e%s; torque digest %016llx\n\n",
+              r.torque_diff, r.torque_diff <= 1e-10 ? "" : "  FAILED (> 1e-10)",
+              static_cast<unsigned long long>(r.digest));
   if (!(r.torque_diff <= 1e-10)) ++failures;
   // a benchmark of the safe stop or of a faulted reading would not measure the control law
   if (r.status & (kSafeStop | kSensorFault)) {
