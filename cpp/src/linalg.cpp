@@ -294,6 +294,62 @@ int dampedEigenSmall(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
   return rank;
 }
 
+// g(C) for 3 <= m <= kJacobiRows in local storage: cyclic Jacobi on the symmetric matrix (the
+// lower half of C), each rotation updating rows and columns p, q once. At this size the
+// tridiagonal path's set-up (Householder objects, QR with vector updates) costs several
+// times the rotations.
+constexpr int kJacobiRows = 4;
+int dampedEigenJacobi(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G, double t,
+                      double& emin, double& emax) {
+  const int m = static_cast<int>(C.rows());
+  double a[kJacobiRows][kJacobiRows], v[kJacobiRows][kJacobiRows];
+  double scale = 0.0;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) {
+      a[i][j] = i >= j ? C(i, j) : C(j, i);
+      v[i][j] = i == j ? 1.0 : 0.0;
+      scale += a[i][j] * a[i][j];
+    }
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    double off = 0.0;
+    for (int p = 0; p < m; ++p)
+      for (int q = p + 1; q < m; ++q) off += a[p][q] * a[p][q];
+    if (off <= 1e-30 * scale || off == 0.0) break;  // as symmetricEigen
+    for (int p = 0; p < m; ++p)
+      for (int q = p + 1; q < m; ++q) {
+        const double apq = a[p][q];
+        if (apq == 0.0) continue;
+        const double theta = (a[q][q] - a[p][p]) / (2.0 * apq);  // the rotation that zeroes a_pq
+        const double r = (theta >= 0 ? 1.0 : -1.0) / (std::abs(theta) + std::sqrt(theta * theta + 1.0));
+        const double c = 1.0 / std::sqrt(r * r + 1.0), s = r * c;
+        for (int k = 0; k < m; ++k) {
+          if (k == p || k == q) continue;
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = a[p][k] = c * akp - s * akq;
+          a[k][q] = a[q][k] = s * akp + c * akq;
+        }
+        a[p][p] -= r * apq;
+        a[q][q] += r * apq;
+        a[p][q] = a[q][p] = 0.0;
+        for (int k = 0; k < m; ++k) {
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - s * vkq;
+          v[k][q] = s * vkp + c * vkq;
+        }
+      }
+  }
+  Eigen::Matrix<double, kJacobiRows, 1> eig, inv;
+  for (int i = 0; i < m; ++i) eig(i) = a[i][i];
+  const int rank = filterEigenvalues(eig.head(m), t, inv.head(m), emin, emax);
+  for (int j = 0; j < m; ++j)  // G = V diag(inv) V^T, exactly symmetric
+    for (int i = j; i < m; ++i) {
+      double acc = 0.0;
+      for (int k = 0; k < m; ++k) acc += v[i][k] * inv(k) * v[j][k];
+      G(i, j) = G(j, i) = acc;
+    }
+  return rank;
+}
+
 // g(C) for the symmetric C (m x m) into G: the damped inverse's eigen path (see the header).
 // Returns the rank (eigenvalues >= t); emin, emax: the extreme eigenvalues, clamped at 0.
 int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
@@ -301,6 +357,7 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
   const int m = static_cast<int>(C.rows());
   emax = 0.0, emin = std::numeric_limits<double>::infinity();
   if (m <= 2) return dampedEigenSmall(C, G, t, emin, emax);
+  if (m <= kJacobiRows) return dampedEigenJacobi(C, G, t, emin, emax);
   int rank = 0;
   if (m <= kTridiagonalEigenRows) {
     // C = Q T Q^T, eigenvalues of T (ascending), no vectors yet

@@ -202,7 +202,8 @@ int main() {
   std::printf("continuity through the merge: worst |g(eps) - g(0)| / bound %.1e\n", worst_cont);
   // no heap allocation on any path, the workspace sized once (as the controller does): the
   // exact inverse, few small, few large, balanced, rows merged (to the exact inverse and to
-  // the eigen-solver), one or two rows (closed form), Jacobi above 48 rows, DropRows
+  // the eigen-solver), one or two rows (closed form), three or four (Jacobi in local
+  // storage), Jacobi above 48 rows, DropRows
   {
     struct Case {
       MatrixXd M;
@@ -231,6 +232,11 @@ int main() {
     e2 << 0.0, 0.5;
     cases.push_back({fromSpectrum(e2), RankStrategy::Damped});  // 2 rows, one small: closed form
     cases.push_back({MatrixXd::Zero(1, 1), RankStrategy::Damped});  // 1 row, degenerate
+    VectorXd e3(3), e4(4);
+    e3 << 0.0, 0.4, 0.9;
+    e4 << 1e-9, 0.2, 0.6, 1.3;
+    cases.push_back({fromSpectrum(e3), RankStrategy::Damped});  // 3 rows: Jacobi in local storage
+    cases.push_back({fromSpectrum(e4), RankStrategy::Damped});  // 4 rows: the same
     VectorXd e60 = VectorXd::LinSpaced(60, 0.0, 1.0);
     cases.push_back({fromSpectrum(e60), RankStrategy::Damped});  // Jacobi
     RobustInverseWorkspace ws(64);

@@ -24,7 +24,8 @@
 //    the distinct rows, E their indicator and P the copies per row; the merged matrix is
 //    often regular (then its exact inverse). Rows that are only nearly equal take the eigen
 //    path; the two agree to rounding as the rows meet (tests/test_linalg.py). One or two
-//    rows: the eigen-decomposition in closed form (one Jacobi rotation). Up to 48 rows
+//    rows: the eigen-decomposition in closed form (one Jacobi rotation); three or four:
+//    cyclic Jacobi in local storage (cheaper than the set-up below at that size). Up to 48 rows
 //    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
 //    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
 //    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
