@@ -20,6 +20,10 @@ void RobustInverseWorkspace::resize(int n) {
   swap.setZero(k);
   b.setZero(k);
   W.setZero(n, n);
+  Q.setZero(n, n);
+  K.setZero(n, n);
+  KL.setZero(n, n);
+  Ki.setZero(n, n);
   group.setZero(n);
   first.setZero(n);
   count.setZero(n);
@@ -350,14 +354,131 @@ int dampedEigenJacobi(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eig
   return rank;
 }
 
+// O (=, or += sign x) A B for column-major blocks (O m x n, A m x k, B k x n, or B^T with
+// transB): O's columns as sums of A's columns, each a contiguous axpy (Eigen's lazy products
+// walk A's rows, strided, at these shapes).
+template <class MO, class MA, class MB>
+void multiply(MO&& O, const MA& A, const MB& B, bool transB, double sign, bool accumulate) {
+  const Eigen::Index m = O.rows(), n = O.cols(), k = A.cols();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double* o = O.col(j).data();
+    if (!accumulate)
+      for (Eigen::Index i = 0; i < m; ++i) o[i] = 0.0;
+    for (Eigen::Index p = 0; p < k; ++p) {
+      const double b = sign * (transB ? B(j, p) : B(p, j));
+      const double* a = A.col(p).data();
+      for (Eigen::Index i = 0; i < m; ++i) o[i] += b * a[i];
+    }
+  }
+}
+
+// O = A^T B (O k x n, A m x k, B m x n): dots of contiguous columns.
+template <class MO, class MA, class MB>
+void multiplyTransposed(MO&& O, const MA& A, const MB& B) {
+  const int m = static_cast<int>(A.rows());
+  for (Eigen::Index j = 0; j < O.cols(); ++j)
+    for (Eigen::Index i = 0; i < O.rows(); ++i) O(i, j) = dot(A.col(i).data(), B.col(j).data(), m);
+}
+
+// g(C) from the large invariant subspace alone, for a spectrum that splits far from t (rows
+// nearly equal to others, e.g. contacts 1 um apart: eigenvalues ~1e-12 beside ~0.1). The rows
+// that pass the Cholesky in priority order span it to first order; orthogonal iteration
+// Q <- orth(C Q) closes in by sigma / lambda per step (sigma: the largest eigenvalue left out,
+// lambda: the smallest one kept). With K = Q^T C Q,
+//   g(C) = Q K^-1 Q^T + P C P / t^2,  P = I - Q Q^T,
+// the eigen path's second formula with the large set's eigenvectors replaced by any
+// orthonormal basis of their span. Taken only when every kept eigenvalue is >= t
+// (1 / trace(K^-1) >= t), every other one < t (trace(P C P) < t) and the residual
+// |C Q - Q K| bounds the subspace's angle below 1e-9 (its error in g then stays below the
+// rounding of P C P / t^2, eps |C| / t^2); otherwise -1 (the eigen path decides). emin, emax:
+// the bounds sigma and lambda (their ratio a lower bound on the condition number).
+constexpr int kSubspaceRows = 8;  // above, the eigen path below is the cheaper one (bench_inverse)
+int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
+                   RobustInverseWorkspace& ws, double t, double& emin, double& emax, const std::uint64_t* failed) {
+  const int m = static_cast<int>(C.rows());
+  std::uint64_t dropped = 0;
+  if (failed) {
+    dropped = *failed;
+  } else {
+    factorInOrder(C, ws.L.topLeftCorner(m, m), t, true, &dropped, nullptr);
+  }
+  const int kl = m - __builtin_popcountll(dropped);
+  if (kl == 0 || kl == m) return -1;
+  auto Q = ws.Q.topLeftCorner(m, kl);
+  auto W = ws.W.topLeftCorner(m, kl);
+  auto K = ws.K.topLeftCorner(kl, kl);
+  auto KL = ws.KL.topLeftCorner(kl, kl);
+  auto Ki = ws.Ki.topLeftCorner(kl, kl);
+  for (int j = 0, c = 0; j < m; ++j)  // the kept columns of C: one power step from their coordinates
+    if (!((dropped >> j) & 1)) W.col(c++) = C.col(j);
+  const double tiny = std::numeric_limits<double>::min();
+  double trace_c = 0.0;
+  for (int i = 0; i < m; ++i) trace_c += C(i, i);
+  double lambda = 0.0, sigma = 0.0;
+  auto r = ws.tmp.head(m);
+  for (int it = 0;; ++it) {
+    // Q = orth(W) by Cholesky QR (W^T W = R^T R, Q = W R^-1): the columns are far from dependent
+    multiplyTransposed(K, W, W);
+    if (!factorInOrder(K, KL, tiny, false, nullptr, nullptr)) return -1;
+    invertFactor(KL, Ki, kl);  // R^-T, lower
+    multiply(Q, W, Ki, true, 1.0, false);
+    multiply(W, C, Q, false, 1.0, false);
+    multiplyTransposed(K, Q, W);
+    double res = 0.0, trace_k = 0.0;
+    for (int j = 0; j < kl; ++j) {
+      trace_k += K(j, j);
+      for (int i = 0; i < j; ++i) K(i, j) = K(j, i) = 0.5 * (K(i, j) + K(j, i));
+    }
+    for (int j = 0; j < kl; ++j) {  // |C Q - Q K|^2
+      r = W.col(j);
+      for (int p = 0; p < kl; ++p) r -= K(p, j) * Q.col(p);
+      res += r.squaredNorm();
+    }
+    if (!factorInOrder(K, KL, tiny, false, nullptr, nullptr)) return -1;
+    lambda = 1.0 / invertFactor(KL, Ki, kl);  // <= the smallest kept eigenvalue
+    sigma = std::max(trace_c - trace_k, 0.0);   // about the sum of the others
+    if (!(lambda >= t) || !(sigma < t)) return -1;
+    if (std::sqrt(res) <= 1e-9 * (lambda - sigma)) break;
+    if (it == 3) return -1;
+  }
+  // P C P with P = I - Q Q^T, projected on both sides last (as the eigen path's): X = C P, X = P X, X = X P
+  auto X = ws.L.topLeftCorner(m, m);
+  auto R = ws.V.topLeftCorner(kl, m);
+  X = C;
+  multiply(X, W, Q, true, -1.0, true);
+  multiplyTransposed(R, Q, X);
+  multiply(X, Q, R, false, -1.0, true);
+  multiply(W, X, Q, false, 1.0, false);
+  multiply(X, W, Q, true, -1.0, true);
+  sigma = 0.0;
+  for (int i = 0; i < m; ++i) sigma += X(i, i);
+  if (!(sigma < t)) return -1;
+  productFromInverse(Ki, nullptr, kl, KL);  // K^-1
+  multiply(W, Q, KL, false, 1.0, false);
+  auto V = ws.V.topLeftCorner(m, m);
+  multiply(V, W, Q, true, 1.0, false);  // Q K^-1 Q^T
+  const double t2 = t * t;
+  for (int j = 0; j < m; ++j)
+    for (int i = j; i < m; ++i) G(i, j) = G(j, i) = 0.5 * ((X(i, j) + X(j, i)) / t2 + V(i, j) + V(j, i));
+  emin = std::max(sigma, 0.0);
+  emax = lambda;
+  return kl;
+}
+
 // g(C) for the symmetric C (m x m) into G: the damped inverse's eigen path (see the header).
 // Returns the rank (eigenvalues >= t); emin, emax: the extreme eigenvalues, clamped at 0.
 int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
-                RobustInverseWorkspace& ws, double t, double& emin, double& emax) {
+                RobustInverseWorkspace& ws, double t, double& emin, double& emax,
+                const std::uint64_t* failed = nullptr) {
   const int m = static_cast<int>(C.rows());
   emax = 0.0, emin = std::numeric_limits<double>::infinity();
   if (m <= 2) return dampedEigenSmall(C, G, t, emin, emax);
   if (m <= kJacobiRows) return dampedEigenJacobi(C, G, t, emin, emax);
+  if (m <= kSubspaceRows) {
+    const int split = dampedSubspace(C, G, ws, t, emin, emax, failed);
+    if (split >= 0) return split;
+    emax = 0.0, emin = std::numeric_limits<double>::infinity();
+  }
   int rank = 0;
   if (m <= kTridiagonalEigenRows) {
     // C = Q T Q^T, eigenvalues of T (ascending), no vectors yet
@@ -604,7 +725,7 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   double emin = 0.0, emax = 0.0;
   int rank = 0;
   if (mr == m) {
-    rank = dampedEigen(C, Minv, ws, t, emin, emax);
+    rank = dampedEigen(C, Minv, ws, t, emin, emax, &r.dropped);  // the same C, the same pivots
     for (int j = 0; j < m; ++j)
       for (int i = 0; i < m; ++i) Minv(i, j) *= s(i) * s(j);
   } else {

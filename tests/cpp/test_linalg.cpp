@@ -203,7 +203,7 @@ int main() {
   // no heap allocation on any path, the workspace sized once (as the controller does): the
   // exact inverse, few small, few large, balanced, rows merged (to the exact inverse and to
   // the eigen-solver), one or two rows (closed form), three or four (Jacobi in local
-  // storage), Jacobi above 48 rows, DropRows
+  // storage), up to eight split far from t (the subspace path), Jacobi above 48 rows, DropRows
   {
     struct Case {
       MatrixXd M;
@@ -237,6 +237,9 @@ int main() {
     e4 << 1e-9, 0.2, 0.6, 1.3;
     cases.push_back({fromSpectrum(e3), RankStrategy::Damped});  // 3 rows: Jacobi in local storage
     cases.push_back({fromSpectrum(e4), RankStrategy::Damped});  // 4 rows: the same
+    VectorXd e6(6);
+    e6 << 1e-12, 2e-12, 0.3, 0.5, 0.8, 1.2;
+    cases.push_back({fromSpectrum(e6), RankStrategy::Damped});  // 6 rows, split far from t: the subspace path
     VectorXd e60 = VectorXd::LinSpaced(60, 0.0, 1.0);
     cases.push_back({fromSpectrum(e60), RankStrategy::Damped});  // Jacobi
     RobustInverseWorkspace ws(64);

@@ -301,6 +301,12 @@ int main() {
     mcbench::measure(cd, k);
     hd_status |= cd.ctrl->update(cd.q[k % cd.q.size()], cd.v[k % cd.v.size()], cd.f_measured, cd.f_desired);
   });
+  auto pn = mcbench::puma(MULTICONTACT_MODELS_DIR, 32);  // the damped inverse's subspace path
+  mcbench::addDuplicateRows(pn, pn.ctrl->contactRows(), 1e-6);
+  counted("PUMA560: half the 6 contact rows nearly degenerate (copies 1 um away)", 200, [&](long k) {
+    mcbench::measure(pn, k);
+    hd_status |= pn.ctrl->update(pn.q[k % pn.q.size()], pn.v[k % pn.v.size()], pn.f_measured, pn.f_desired);
+  });
   if (!(hd_status & kContactRankDeficient) || (hd_status & (kSafeStop | kSensorFault))) {
     std::printf("the degenerate-row set-ups were not rank deficient, or faulted (0x%x)\n", hd_status);
     ++failures;

@@ -25,7 +25,15 @@
 //    often regular (then its exact inverse). Rows that are only nearly equal take the eigen
 //    path; the two agree to rounding as the rows meet (tests/test_linalg.py). One or two
 //    rows: the eigen-decomposition in closed form (one Jacobi rotation); three or four:
-//    cyclic Jacobi in local storage (cheaper than the set-up below at that size). Up to 48 rows
+//    cyclic Jacobi in local storage (cheaper than the set-up below at that size). Five to
+//    eight rows whose spectrum splits far from t (rows nearly equal to others): the rows
+//    that pass the Cholesky in priority order start an orthogonal iteration Q <- orth(C Q)
+//    on the large set's span, and g(C) = Q K^-1 Q^T + P C P / t^2 with K = Q^T C Q,
+//    P = I - Q Q^T (the second formula below with any orthonormal basis of that span),
+//    taken only when the kept eigenvalues are provably >= t (1 / trace(K^-1)), the others
+//    < t (trace(P C P)) and the residual |C Q - Q K| bounds the span's angle below 1e-9;
+//    otherwise, and above eight rows (measured: there the tridiagonal path is cheaper),
+//    the eigen path. Up to 48 rows
 //    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
 //    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
 //    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
@@ -72,7 +80,8 @@ struct RankReport {
   std::uint64_t dropped = 0;///< bit k set: row k was dropped (DropRows) or is degenerate
 };
 // condition: exact (eigenvalues) whenever the eigen-decomposition ran (near or at a
-// singularity); otherwise trace(C) trace(C^-1), a cheap upper bound.
+// singularity); on the subspace path a lower bound (1 / trace(K^-1)) / trace(P C P);
+// otherwise trace(C) trace(C^-1), a cheap upper bound.
 
 /// Rows up to which the damped inverse uses the tridiagonal eigen-solver below.
 constexpr int kTridiagonalEigenRows = 48;
@@ -94,6 +103,7 @@ struct RobustInverseWorkspace {
   // u2: U's diagonals, l: multipliers, swap: row i and i + 1 exchanged), right-hand side
   Eigen::VectorXd u0, u1, u2, l, swap, b;
   Eigen::MatrixXd W;  // m x k: C times the selected eigenvectors
+  Eigen::MatrixXd Q, K, KL, Ki;  // the subspace path: basis, Q^T C Q, its factor and inverse factor
   Eigen::VectorXi group, first;  // identical rows merged: row i's group, a group's first row
   Eigen::VectorXd count;         // rows per group
 };
