@@ -14,7 +14,8 @@
 // a third argument "profile" leaves the dense comparator's timing loop out).
 // Prints per set-up median and p99 per cycle, ratios full / floor, full / dense (medians),
 // p99 / median and, for rank-deficient variants, the cost relative to the nominal set-up
-// ((full / floor) / (full / floor of the nominal set-up)); checks that
+// ((full / floor) / (full / floor of the nominal set-up)), and the tail: the share of the cycles
+// above twice the median (full and floor) and how many states they fall on; checks that
 // the full and dense torques agree to 1e-10 and prints a digest of the full torques' bits (two
 // builds that compute the same results print the same digests); fits the scaling exponent over each series.
 #include <pinocchio/algorithm/crba.hpp>
@@ -47,10 +48,36 @@ Stats stats(std::vector<double>& t) {
   return {t[t.size() / 2], t[static_cast<size_t>(0.99 * (t.size() - 1))]};
 }
 
+// The tail: the share of the cycles above twice the median, and how they spread over the
+// states (a slow path of the update would put them on the states that take it, every round).
+struct Tail {
+  double share = 0.0;    // cycles above 2x the median
+  int states = 0;        // distinct states among them
+  int most = 0;          // the most of them on one state (of `rounds`)
+  int which = 0;         // that state (0: the first of a round, right after the other loop)
+};
+
+Tail tail(const std::vector<double>& t, const std::vector<int>& state, size_t n) {
+  std::vector<double> sorted = t;
+  std::sort(sorted.begin(), sorted.end());
+  const double limit = 2.0 * sorted[sorted.size() / 2];
+  std::vector<int> per(n, 0);
+  Tail r;
+  for (size_t j = 0; j < t.size(); ++j)
+    if (t[j] > limit) r.share += 1.0, ++per[state[j]];
+  r.share /= static_cast<double>(t.size());
+  for (size_t i = 0; i < n; ++i) {
+    r.states += per[i] > 0;
+    if (per[i] > r.most) r.most = per[i], r.which = static_cast<int>(i);
+  }
+  return r;
+}
+
 struct Result {
   std::string name;
   int nv = 0;
   Stats floor{}, full{}, dense{};
+  Tail floor_tail{}, full_tail{};
   double nominal = 0.0;  // (rank variants) the nominal set-up's full / floor, else 0
   double torque_diff = 0.0;
   std::uint64_t digest = 0;  // FNV-1a of the full torques' bits over the states (equal builds, equal digest)
@@ -100,6 +127,8 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
   r.nominal = nominal;
   r.torque_diff = compareWithDense(s, r.digest);
   std::vector<double> floor_t, full_t, dense_t;
+  std::vector<int> state_of;  // the state of each timed cycle (the same order in both loops)
+  state_of.reserve(rounds * n);
   floor_t.reserve(rounds * n);
   full_t.reserve(rounds * n);
   dense_t.reserve(rounds * n);
@@ -108,9 +137,17 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
     mcbench::measure(s, k);
     c.update(s.q[i], s.v[i], s.f_measured, s.f_desired);
   }
+  // Each loop starts with one untimed cycle: the loop before it has evicted this one's data, and
+  // a servo loop's cycle follows its own previous cycle (timed, the first cycle of every round
+  // was slow in most rounds on the larger set-ups: 0.8 % of the cycles, most of a 1 % tail).
+  const Eigen::Ref<const Eigen::VectorXd> q_last(s.q[n - 1]), v_last(s.v[n - 1]);
   for (int round = 0; round < rounds; ++round) {
+    pinocchio::crba(model, data, q_last);
+    pinocchio::nonLinearEffects(model, data, q_last, v_last);
+    pinocchio::computeJointJacobians(model, data, q_last);
     for (size_t i = 0; i < n; ++i) {  // the floor
       const Eigen::Ref<const Eigen::VectorXd> q(s.q[i]), v(s.v[i]);
+      state_of.push_back(static_cast<int>(i));
       floor_t.push_back(timed([&] {
         pinocchio::crba(model, data, q);
         pinocchio::nonLinearEffects(model, data, q, v);
@@ -118,12 +155,18 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
       }));
       sink = sink + data.M(0, 0);
     }
+    mcbench::measure(s, k++);
+    c.update(s.q[n - 1], s.v[n - 1], s.f_measured, s.f_desired);
     for (size_t i = 0; i < n; ++i, ++k) {  // the full cycle
       mcbench::measure(s, k);
       full_t.push_back(timed([&] { r.status |= c.update(s.q[i], s.v[i], s.f_measured, s.f_desired); }));
       sink = sink + c.torque()(0);
     }
     setFactorizationOverride(Factorization::Dense);
+    if (with_dense) {
+      mcbench::measure(s, k++);
+      c.update(s.q[n - 1], s.v[n - 1], s.f_measured, s.f_desired);
+    }
     for (size_t i = 0; i < n && with_dense; ++i, ++k) {  // the dense comparator
       mcbench::measure(s, k);
       dense_t.push_back(timed([&] { c.update(s.q[i], s.v[i], s.f_measured, s.f_desired); }));
@@ -131,6 +174,8 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
     }
     setFactorizationOverride(Factorization::Auto);
   }
+  r.floor_tail = tail(floor_t, state_of, n);
+  r.full_tail = tail(full_t, state_of, n);
   r.floor = stats(floor_t);
   r.full = stats(full_t);
   if (dense_t.empty()) dense_t.push_back(0.0);
@@ -151,7 +196,11 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
   // against the nominal set-up through each one's own floor (the same robot, so the same floor
   // work), which cancels the machine's load drift between the two measurements
   if (nominal > 0) std::printf(", cost / nominal set-up's %.2f", r.full.median / r.floor.median / nominal);
-  std::printf("\n  torques full vs dense: max |difference| / (1 + |tau|) = %.1e%s; torque digest %016llx\n\n",
+  std::printf("\n  tail: %.2f %% of the full cycles above 2x their median (floor %.2f %%), on %d of the %zu states, "
+              "at most %d of %d rounds on one (state %d)\n",
+              100.0 * r.full_tail.share, 100.0 * r.floor_tail.share, r.full_tail.states, n, r.full_tail.most, rounds,
+              r.full_tail.which);
+  std::printf("  torques full vs dense: max |difference| / (1 + |tau|) = %.1e%s; torque digest %016llx\n\n",
               r.torque_diff, r.torque_diff <= 1e-10 ? "" : "  FAILED (> 1e-10)",
               static_cast<unsigned long long>(r.digest));
   if (!(r.torque_diff <= 1e-10)) ++failures;
