@@ -138,6 +138,28 @@ def test_an_absurd_measurement_is_flagged_and_not_obeyed(bad):
     assert np.all(np.isfinite(c.tau))
 
 
+def test_a_reading_not_set_again_is_stale_and_not_obeyed():
+    """A measured f_t serves one cycle: a sensor that falls silent is not compensated with its last
+    reading forever (flagged, 0 for the measured source; the model source keeps acting on its estimate
+    without feeding it the stale sample)."""
+    c = _controller(_core.TangentialFrictionModel("measured"))
+    f = _tangential(F_T[0], CONTACTS[0][3])
+    c.set_tangential_force("tip", f)
+    assert not c.compute_torques(Q0, V0, np.zeros(2), F_N) & int(mc.Status.INPUT_OUT_OF_RANGE)
+    np.testing.assert_allclose(c.tangential_state("tip")["applied"], f, atol=1e-12)
+    st = c.compute_torques(Q0, V0, np.zeros(2), F_N)  # not set again
+    assert st & int(mc.Status.INPUT_OUT_OF_RANGE)
+    assert np.all(c.tangential_state("tip")["applied"] == 0.0)
+    c.set_tangential_force("tip", f)
+    assert not c.compute_torques(Q0, V0, np.zeros(2), F_N) & int(mc.Status.INPUT_OUT_OF_RANGE)
+    m = _controller(_core.TangentialFrictionModel("model"))
+    m.set_tangential_force("tip", f)
+    m.compute_torques(Q0, V0, np.zeros(2), F_N)
+    n = m.tangential_state("tip")["samples"]
+    m.compute_torques(Q0, V0, np.zeros(2), F_N)
+    assert m.tangential_state("tip")["samples"] == n  # the stale sample is not fed to the estimate
+
+
 def test_off_in_the_safe_stop_never_scaled_and_bad_set_up():
     c = _controller(_core.TangentialFrictionModel("measured"))
     c.set_tangential_force("tip", _tangential(F_T[0], CONTACTS[0][3]))

@@ -539,6 +539,7 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
   } else {
     for (auto& ts : d.tangential) ts.applied.setZero();
   }
+  for (auto& ts : d.tangential) ts.fresh = false;  // a measured f_t serves one cycle
   d.scaling = TorqueScaling{};
   if (!withinLimits(d.tau, model.torque_limit)) applyTorqueLimits(model, d);
   if (safe) d.status |= kSafeStop;
@@ -948,6 +949,7 @@ void Controller::setTangentialForce(int index, const Vector3d& f_t) {
     throw std::invalid_argument("contact index " + std::to_string(index) + " out of range");
   data_.tangential[index].measured = f_t;
   data_.tangential[index].given = true;
+  data_.tangential[index].fresh = true;
 }
 
 const TangentialFrictionState& Controller::tangentialState(int index) const {

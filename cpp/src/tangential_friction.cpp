@@ -32,7 +32,7 @@ bool tangentialFrictionForce(const TangentialFrictionModel& m, TangentialFrictio
   if (!st.given) return true;
   // the measured force across n (the extraction's is already; a raw one may not be)
   const Eigen::Vector3d ft = st.measured - n * n.dot(st.measured);
-  const bool ok = ft.allFinite() && ft.norm() <= m.max_force;
+  const bool ok = st.fresh && ft.allFinite() && ft.norm() <= m.max_force;
   if (m.source == TangentialSource::Measured) {
     if (!ok) return false;
     out = m.fraction * ft;

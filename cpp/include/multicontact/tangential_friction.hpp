@@ -18,8 +18,9 @@
 //    force is undetermined there). v_t is the robot's point across n: a static environment.
 // Either times s (fraction). A compensation term: never scaled by the torque limits, off in
 // the safe stop. Only contacts whose f_t is given are compensated (a contact on a sensor that
-// cannot split its wrench has none); a given f_t that is not finite or beyond max_force is not
-// obeyed (kInputOutOfRange; Measured: that contact's compensation is 0 this cycle).
+// cannot split its wrench has none); a given f_t that is not finite, beyond max_force, or not set
+// again since the last cycle (a silent sensor's stale reading) is not obeyed (kInputOutOfRange;
+// Measured: that contact's compensation is 0 this cycle).
 #pragma once
 
 #include <Eigen/Core>
@@ -43,6 +44,7 @@ struct TangentialFrictionModel {
 /// Per contact, per cycle: the measured input, the coefficient estimate, what was applied.
 struct TangentialFrictionState {
   bool given = false;  ///< an input was set (Controller::setTangentialForce): only then compensated
+  bool fresh = false;  ///< set since the last cycle (each cycle consumes it)
   Eigen::Vector3d measured = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   FrictionCoefficientEstimate mu;
   Eigen::Vector3d applied = Eigen::Vector3d::Zero();  ///< f_t compensated this cycle (world)
@@ -53,7 +55,8 @@ void validateTangentialFriction(const TangentialFrictionModel& model);
 
 /// The force f_t (world, robot on environment) to compensate at one contact: normal n (unit),
 /// the contact point's velocity v, the normal force estimate f_n. Updates the Model source's
-/// estimate; none without a given input. Returns false when the measured force is absurd (not finite, or |f_t| > max_force):
+/// estimate; none without a given input. Returns false when the measured force is absurd (not finite, or |f_t| > max_force)
+/// or stale (not set since the last cycle):
 /// Measured: out = 0; Model: it is not fed to the estimate. Allocation-free, never throws.
 bool tangentialFrictionForce(const TangentialFrictionModel& model, TangentialFrictionState& state,
                              const Eigen::Vector3d& n, const Eigen::Vector3d& v, double f_n, Eigen::Vector3d& out);
