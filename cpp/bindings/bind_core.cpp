@@ -479,15 +479,15 @@ void bind_core(nb::module_& m) {
                                    std::pair<double, double> half_size, double f_min) {
         return c.addSupport(name, SupportType::Plane, link, point, rotationOrIdentity(R), mu, half_size.first,
                             half_size.second, f_min);
-      }, "name"_a, "link"_a, "point"_a, "rotation"_a = nb::none(), "mu"_a = 0.5,
-           "half_size"_a = std::pair<double, double>(0.0, 0.0), "f_min"_a = 0.0,
+      }, "name"_a, "link"_a, "point"_a, "rotation"_a = nb::none(), "mu"_a = Support().mu,
+           "half_size"_a = std::pair<double, double>(Support().half_x, Support().half_y), "f_min"_a = Support().f_min,
            "Rigid plane support (a foot sole, 6 rows): point and rotation (columns x, y in the sole, z the "
            "normal into the robot; default identity) in the link frame, friction mu, the sole's half sizes "
            "(X, Y) [m] for the centre-of-pressure check, smallest normal force f_min [N].")
       .def("add_point_support", [](Controller& c, const std::string& name, const std::string& link,
                                    const Vector3d& point, std::optional<MatrixXd> R, double mu, double f_min) {
         return c.addSupport(name, SupportType::Point, link, point, rotationOrIdentity(R), mu, 0.0, 0.0, f_min);
-      }, "name"_a, "link"_a, "point"_a, "rotation"_a = nb::none(), "mu"_a = 0.5, "f_min"_a = 0.0,
+      }, "name"_a, "link"_a, "point"_a, "rotation"_a = nb::none(), "mu"_a = Support().mu, "f_min"_a = Support().f_min,
            "Rigid point support (3 rows, forces only); rotation's z column is the normal into the robot.")
       .def("remove_support", [](Controller& c, const std::string& n) { c.removeSupport(n); }, "name"_a)
       .def("remove_support", [](Controller& c, const SupportHandle& h) {

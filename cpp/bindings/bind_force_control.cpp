@@ -156,10 +156,10 @@ void bind_force_control(nb::module_& m) {
             p->edge_min = edge_min;
             p->velocity_variance = velocity_variance;
           },
-          "h"_a = 0.002, "ks"_a = 6000.0, "Td"_a = 0.002, "L"_a = Eigen::VectorXd(),
-          "Lc"_a = std::numeric_limits<double>::quiet_NaN(),
-          "Q"_a = Eigen::Vector4d(1e-3, 1e-12, 1e-12, 1.0), "window"_a = 50, "R_floor"_a = 1e-4,
-          "R_init"_a = 1.0, "fixed_R"_a = false, "variance_from_readings"_a = false, "gate"_a = AobParams().gate,
+          "h"_a = AobParams().h, "ks"_a = AobParams().ks, "Td"_a = AobParams().Td, "L"_a = AobParams().L,
+          "Lc"_a = AobParams().Lc, "Q"_a = AobParams().Q, "window"_a = AobParams().window,
+          "R_floor"_a = AobParams().R_floor, "R_init"_a = AobParams().R_init, "fixed_R"_a = AobParams().fixed_R,
+          "variance_from_readings"_a = AobParams().variance_from_readings, "gate"_a = AobParams().gate,
           "gate_floor"_a = AobParams().gate_floor, "gate_accept"_a = AobParams().gate_accept,
           "stuck_samples"_a = AobParams().stuck_samples,
           "max_abs_reading"_a = AobParams().max_abs_reading, "v_max"_a = AobParams().v_max,
@@ -297,7 +297,8 @@ void bind_force_control(nb::module_& m) {
              double max_abs_reading) {
             new (p) PiForceParams{kp, ki, kv, h, stuck_samples, max_abs_reading};
           },
-          "kp"_a = 0.0, "ki"_a = 0.0, "kv"_a = 0.0, "h"_a = 0.002,
+          "kp"_a = PiForceParams().kp, "ki"_a = PiForceParams().ki, "kv"_a = PiForceParams().kv,
+          "h"_a = PiForceParams().h,
           "stuck_samples"_a = PiForceParams().stuck_samples,
           "max_abs_reading"_a = PiForceParams().max_abs_reading)
       .def_rw("kp", &PiForceParams::kp)

@@ -113,7 +113,9 @@ void bind_friction(nb::module_& m) {
              if (!(min_normal_force > 0.0)) throw std::invalid_argument("min_normal_force must be > 0");
              new (self) multicontact::FrictionCoefficientEstimate{alpha, min_speed, min_normal_force};
            },
-           "alpha"_a = 0.02, "min_speed"_a = 0.002, "min_normal_force"_a = 1.0)
+           "alpha"_a = multicontact::FrictionCoefficientEstimate().alpha,
+           "min_speed"_a = multicontact::FrictionCoefficientEstimate().min_speed,
+           "min_normal_force"_a = multicontact::FrictionCoefficientEstimate().min_normal_force)
       .def("update", &multicontact::FrictionCoefficientEstimate::update, "tangential_force"_a, "normal_force"_a,
            "tangential_speed"_a)
       .def_prop_ro("mu", [](const multicontact::FrictionCoefficientEstimate& e) { return e.mu; })
