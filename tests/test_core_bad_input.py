@@ -150,3 +150,28 @@ def test_bad_task_definitions(ctrl):
         ctrl.set_orientation_reference("o", 2 * np.eye(3))
     with pytest.raises(ValueError, match="is an orientation task"):
         ctrl.set_task_reference("o", [0, 0, 0])
+
+
+def test_parts_designed_for_another_servo_period_are_refused():
+    """Force controllers, life cycles and the joint friction compensation each carry a servo period; a
+    part left at another one (the 0.002 s default on a 1 kHz robot) is refused, naming both, and the
+    controller keeps its previous part."""
+    from multicontact.force_control import design_aob, make_aob
+    robot = mc.load_robot("puma560")
+    c = mc.Controller(robot)
+    c.add_point_contact("a", "link6", [0, 0, 0.165], [0, 0, -1])
+    c.add_point_contact("b", "link6", [0, -0.135, 0.03], [0, -1, 0])
+    ok = make_aob(design_aob(settling_time=0.23, ks=6000.0, h=0.001))
+    c.set_force_controller("a", 0, ok)
+    with pytest.raises(ValueError, match=r"contact 'b' row 0's force controller assumes a servo period of 0.002 s, "
+                                         r"contact 'a' row 0's force controller 0.001 s"):
+        c.set_force_controller("b", 0, make_aob(design_aob(settling_time=0.23, ks=6000.0, h=0.002)))
+    c.set_force_controller("b", 0, make_aob(design_aob(settling_time=0.23, ks=6000.0, h=0.001)))
+    with pytest.raises(ValueError, match="contact 'a''s life cycle assumes a servo period of 0.002 s"):
+        c.set_contact_lifecycle("a", noise_variance=0.6)  # its period left at the default
+    c.set_contact_lifecycle("a", period=0.001, noise_variance=0.6)
+    fc = np.array([26.0, 10.6, 6.4, 1.07, 0.85, 0.55])
+    with pytest.raises(ValueError, match="the joint friction compensation assumes a servo period of 0.002 s"):
+        c.set_joint_friction(mc._core.JointFrictionModel(coulomb=fc, viscous=0 * fc))
+    c.set_joint_friction(mc._core.JointFrictionModel(coulomb=fc, viscous=0 * fc, h=0.001))
+    assert c.update(Q, np.zeros(6), np.array([5.0, 5.0]), np.array([5.0, 5.0])) & mc.Status.NON_FINITE_STATE == 0

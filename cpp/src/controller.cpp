@@ -834,8 +834,42 @@ void Controller::setForceController(ContactHandle h, int row, std::shared_ptr<Fo
                                       model_.contacts[k].name + "' row " + std::to_string(j) +
                                       "; give every row its own");
   ContactState& st = data_.contacts[i];
+  std::shared_ptr<ForceController> was = std::move(st.force[row]);
   st.force[row] = std::move(fc);
+  try {
+    checkServoPeriods();
+  } catch (...) {
+    st.force[row] = std::move(was);
+    throw;
+  }
   st.needs_reset = true;
+}
+
+// A part designed for another period (a forgotten 0.002 s default on a 1 kHz robot) would run
+// its timers, filters and discretised model at the wrong rate: refused at set-up.
+void Controller::checkServoPeriods() const {
+  double ref = 0.0;
+  std::string who;
+  auto see = [&](double h, const std::string& what) {
+    if (!(h > 0.0)) return;
+    if (ref == 0.0) {
+      ref = h, who = what;
+    } else if (std::abs(h - ref) > 1e-9 * ref) {
+      std::ostringstream os;
+      os << what << " assumes a servo period of " << h << " s, " << who << " " << ref
+         << " s: every part must run at the one servo rate";
+      throw std::invalid_argument(os.str());
+    }
+  };
+  for (size_t i = 0; i < model_.contacts.size(); ++i) {
+    const Contact& c = model_.contacts[i];
+    for (int j = 0; j < c.rows(); ++j)
+      if (data_.contacts[i].force[j])
+        see(data_.contacts[i].force[j]->period(), "contact '" + c.name + "' row " + std::to_string(j) +
+                                                      "'s force controller");
+    if (c.lifecycle.enabled) see(c.lifecycle.period, "contact '" + c.name + "''s life cycle");
+  }
+  if (model_.joint_friction_on) see(model_.joint_friction.h, "the joint friction compensation");
 }
 
 // --- contact life cycle ----------------------------------------------------------------
@@ -852,6 +886,7 @@ void Controller::setContactLifecycle(const std::string& contact, const ContactLi
   c.lifecycle = params;
   try {
     checkRowCapacity();
+    checkServoPeriods();
   } catch (...) {
     c.lifecycle = was;
     throw;
@@ -930,8 +965,17 @@ void Controller::setJointFriction(const JointFrictionModel& friction) {
     throw std::invalid_argument("joint friction compensation: a floating-base robot is not supported (the "
                                 "frictionless acceleration would need the support forces)");
   validateJointFriction(friction, model_.robot->na());
+  const JointFrictionModel was = model_.joint_friction;
+  const bool was_on = model_.joint_friction_on;
   model_.joint_friction = friction;
   model_.joint_friction_on = true;
+  try {
+    checkServoPeriods();
+  } catch (...) {
+    model_.joint_friction = was;
+    model_.joint_friction_on = was_on;
+    throw;
+  }
 }
 
 void Controller::setTangentialFriction(const TangentialFrictionModel& friction) {

@@ -346,6 +346,9 @@ class Controller {
 
  private:
   void checkRowCapacity() const;
+  /// Every part with a period of its own (force controllers, life cycles, joint friction) runs
+  /// at one servo rate; throws std::invalid_argument naming the two that differ.
+  void checkServoPeriods() const;
   int managedContacts() const;
   void checkRows() const;
   TaskHandle addTask(MotionTask t);

@@ -187,6 +187,7 @@ class Aob : public ForceController {
   /// AOB within this call, allocation-free). u is always finite.
   ForceStatus update(double y, double f_desired, double v_normal, double& u) override;
   double forceEstimate() const override { return x_(0); }
+  double period() const override { return p_.h; }
   /// The next prediction uses u_applied as u_{k-1} (non-finite: ignored).
   void setAppliedCommand(double u_applied) override;
   std::uint32_t sensorFaults() const override { return faults_; }

@@ -55,6 +55,9 @@ class ForceController {
 
   /// True when the last update limited its own command (e.g. the AOB's normal-velocity bound).
   virtual bool commandLimited() const { return false; }
+
+  /// The servo period [s] its design assumes (0: none); the Controller refuses parts that differ.
+  virtual double period() const { return 0.0; }
 };
 
 }  // namespace multicontact

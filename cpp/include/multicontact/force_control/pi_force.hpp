@@ -37,6 +37,7 @@ class PiForceController : public ForceController {
   ForceStatus update(double y, double f_desired, double v_normal, double& u) override;
   /// Last valid measurement.
   double forceEstimate() const override { return f_last_; }
+  double period() const override { return p_.h; }
   /// Conditional integration: undo this cycle's integration step if it drove u further
   /// in the direction the limit cut (non-finite: ignored).
   void setAppliedCommand(double u_applied) override;
