@@ -454,3 +454,23 @@ def test_estimators_are_the_cpp_ones_and_agree_with_the_older_functions():
         pl, n, pw = cg.make_estimator(c, obj)(p.tolist(), R.reshape(-1).tolist())
         for a, b in ((pl, old["point_link"]), (n, old["normal"]), (pw, old["point_world"])):
             np.testing.assert_allclose(a, b, atol=1e-12)
+
+
+def test_a_centre_on_the_object_axis_gives_a_finite_unit_normal():
+    """At a penetration as deep as the radii the closest-point direction vanishes (a sphere centre on the
+    capsule's axis, two capsule axes that cross): the normal stays a finite unit vector across the axes
+    (it divided by a zero length)."""
+    s, cap = ROBOT["sphere"], OBJECT["capsule"]
+    mid = 0.5 * (np.asarray(cap.p0) + np.asarray(cap.p1))
+    axis = np.asarray(cap.p1) - np.asarray(cap.p0)
+    pl, n, pw = cg.make_estimator(s, cap)((mid - np.asarray(s.centre)).tolist(), np.eye(3).reshape(-1).tolist())
+    n = np.asarray(n)
+    assert np.isfinite(n).all() and abs(np.linalg.norm(n) - 1.0) < 1e-12 and abs(n @ axis) < 1e-12
+    assert np.isfinite(pl).all() and np.isfinite(pw).all()
+    c = ROBOT["capsule"]  # its axis point a0 put on the object's axis, the axes crossing there
+    a0 = np.asarray(c.p0)
+    pl, n, pw = cg.make_estimator(c, cap)((mid - a0).tolist(), np.eye(3).reshape(-1).tolist())
+    n = np.asarray(n)
+    u = np.asarray(c.p1) - a0
+    assert np.isfinite(n).all() and abs(np.linalg.norm(n) - 1.0) < 1e-12
+    assert abs(n @ axis) < 1e-9 and abs(n @ u) < 1e-9

@@ -67,6 +67,33 @@ void leastFace(const double* x0, const double* x1, const double* h, int& bi, dou
     }
 }
 
+// The unit normal d / |d| from the robot's axis point to the object's closest point; when the two
+// coincide (a sphere centre on the object's axis, two axes that cross: only at a penetration as deep
+// as the radii) the previous estimate's normal, or one across the axes (u x v, or any across v), so
+// that the estimate stays finite.
+void unitNormal(const double* d, const double* u, const double* v, const ContactEstimate& prev, double* n) {
+  const double ln = norm(d);
+  if (ln > 1e-12) {
+    for (int j = 0; j < 3; ++j) n[j] = d[j] / ln;
+    return;
+  }
+  const double* q = prev.normal.data();
+  if (std::abs(dot(q, q) - 1.0) < 1e-6) {
+    for (int j = 0; j < 3; ++j) n[j] = q[j];
+    return;
+  }
+  double c[3] = {0.0, 0.0, 0.0};
+  if (u) c[0] = u[1] * v[2] - u[2] * v[1], c[1] = u[2] * v[0] - u[0] * v[2], c[2] = u[0] * v[1] - u[1] * v[0];
+  if (!(norm(c) > 1e-12 * norm(v) * (u ? norm(u) : 1.0))) {  // parallel axes or a sphere: across v
+    const int k = std::abs(v[0]) <= std::abs(v[1]) ? (std::abs(v[0]) <= std::abs(v[2]) ? 0 : 2)
+                                                   : (std::abs(v[1]) <= std::abs(v[2]) ? 1 : 2);
+    const double e[3] = {k == 0 ? 1.0 : 0.0, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0};
+    c[0] = e[1] * v[2] - e[2] * v[1], c[1] = e[2] * v[0] - e[0] * v[2], c[2] = e[0] * v[1] - e[1] * v[0];
+  }
+  const double lc = norm(c);
+  for (int j = 0; j < 3; ++j) n[j] = c[j] / lc;
+}
+
 // point_link = R^T (pw - p)
 inline void finish(const double* p, const double* R, const double* n, const double* pw, ContactEstimate& o) {
   const double d[3] = {pw[0] - p[0], pw[1] - p[1], pw[2] - p[2]};
@@ -203,8 +230,8 @@ void ContactEstimator::sphereCapsule(const double* p, const double* R, ContactEs
   const double c[3] = {p[0] + cl[0], p[1] + cl[1], p[2] + cl[2]};
   const double t = clip01(((c[0] - b0[0]) * v[0] + (c[1] - b0[1]) * v[1] + (c[2] - b0[2]) * v[2]) / C_);
   const double d[3] = {b0[0] + t * v[0] - c[0], b0[1] + t * v[1] - c[1], b0[2] + t * v[2] - c[2]};
-  const double ln = norm(d);
-  const double n[3] = {d[0] / ln, d[1] / ln, d[2] / ln};
+  double n[3];
+  unitNormal(d, nullptr, v, o, n);
   const double pw[3] = {c[0] + r_ * n[0], c[1] + r_ * n[1], c[2] + r_ * n[2]};
   finish(p, R, n, pw, o);
 }
@@ -324,8 +351,8 @@ void ContactEstimator::capsuleCapsule(const double* p, const double* R, ContactE
   }
   const double pa[3] = {a0[0] + s * u[0], a0[1] + s * u[1], a0[2] + s * u[2]};
   const double d[3] = {b0[0] + t * v[0] - pa[0], b0[1] + t * v[1] - pa[1], b0[2] + t * v[2] - pa[2]};
-  const double ln = norm(d);
-  const double n[3] = {d[0] / ln, d[1] / ln, d[2] / ln};
+  double n[3];
+  unitNormal(d, u, v, o, n);
   const double pw[3] = {pa[0] + r_ * n[0], pa[1] + r_ * n[1], pa[2] + r_ * n[2]};
   finish(p, R, n, pw, o);
 }
