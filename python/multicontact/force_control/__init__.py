@@ -37,7 +37,6 @@ from .design import (  # noqa: F401
     make_aob,
     make_pi,
     make_state_feedback,
-    reference_gain,
     steady_state_kalman_gain,
     stiffness_params,
     wn_from_settling_time,

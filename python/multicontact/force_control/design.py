@@ -112,13 +112,6 @@ def ackermann(Phi: np.ndarray, Gam: np.ndarray, poles: Sequence[complex]) -> np.
     return np.linalg.solve(W.T, e_n) @ phi
 
 
-def reference_gain(Phi: np.ndarray, Gam: np.ndarray, L: np.ndarray) -> float:
-    """Lc = [C (I - Phi + Gam L)^-1 Gam]^-1 with C = [1, 0, ...]."""
-    n = Phi.shape[0]
-    dc = np.linalg.solve(np.eye(n) - Phi + np.outer(Gam, L), Gam)[0]
-    return 1.0 / dc
-
-
 def closed_form_gains(wn: float, ks: float, h: float) -> np.ndarray:
     """L for Td = h, double pole at exp(-wn h) and the delay pole at 0 (aob.md section 4):
     the C++ core's formula (multicontact::aobClosedFormGains), the one the C++ aobDesign uses."""
@@ -181,7 +174,7 @@ def design_aob(settling_time: float, ks: float, h: float, Td: float | None = Non
         L = np.asarray(_core.aob_design(settling_time, ks, h).L, dtype=float).reshape(-1)
     else:
         L = ackermann(Phi_d, Gam_d, p)
-    Lc = reference_gain(Phi_d, Gam_d, L)
+    Lc = _core.aob_reference_gain(Phi_d, Gam_d, L)  # Lc = [C (I - Phi + Gam L)^-1 Gam]^-1, the core's
     return AobDesign(h=h, ks=ks, Td=Td, settling_time=settling_time, wn=wn,
                      poles=tuple(complex(x) if np.iscomplex(x) else float(np.real(x)) for x in p),
                      L=L, Lc=float(Lc), Phi_d=Phi_d, Gam_d=Gam_d)

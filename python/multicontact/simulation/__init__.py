@@ -3,8 +3,8 @@ scene.py), the plant (physics, servo timing, torque delay: plant.py), and the on
 (sensors, noise, contact geometry estimation, ground truth: sensing.py)."""
 from .scene import ObjectInfo, RobotGeometry, Scene, SceneError, SensorInfo, SupportInfo, resolve_robot_file
 from .plant import Plant
-from .sensing import Sensing, roughness_variance
+from .sensing import Sensing
 from . import contact_geometry
 
 __all__ = ["ObjectInfo", "RobotGeometry", "Scene", "SceneError", "SensorInfo", "SupportInfo", "resolve_robot_file", "Plant",
-           "Sensing", "roughness_variance", "contact_geometry"]
+           "Sensing", "contact_geometry"]

@@ -50,13 +50,6 @@ from .scene import Scene
 _sim = _core.simulation
 
 
-def roughness_variance(slip_speed: float, sliding_variance: float, speed_ref: float) -> float:
-    """The surface-roughness model's extra variance [N^2] at tangential slip speed [m/s]."""
-    if sliding_variance <= 0.0:
-        return 0.0
-    return float(sliding_variance) * min(1.0, max(0.0, float(slip_speed)) / float(speed_ref))
-
-
 #: default moment noise of a force/torque sensor that extracts: its force noise on this lever [m]
 TORQUE_NOISE_LEVER = 0.1
 
