@@ -302,6 +302,41 @@ int main(int argc, char** argv) {
     if (r.nominal > 0) std::printf(" %7.2f", r.full.median / r.floor.median / r.nominal);
     std::printf("\n");
   }
+  // issue 13's goals, judged on this run (printed, not the exit status: a loaded machine moves them)
+  struct Goal {
+    const char* what;
+    int met = 0, of = 0;
+    std::string missed;
+  };
+  Goal floor_goal{"full / floor <= 2.0 (floating base: 3.0), nominal set-ups"},
+      dense_goal{"full / dense <= 1.0 (never slower than the dense comparator)"},
+      rank_goal{"cost / nominal <= 1.5 on the robots, 2.0 on the chains and trees, rank-deficient variants"},
+      tail_goal{"p99 / median <= 2 (a quiet machine's goal)"};
+  auto judge = [](Goal& g, const std::string& name, double value, double bound) {
+    ++g.of;
+    if (value <= bound) {
+      ++g.met;
+    } else {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, " (%.2f)", value);
+      g.missed += (g.missed.empty() ? "" : "; ") + name + buf;
+    }
+  };
+  for (const auto& r : results) {
+    const bool generated = r.name.rfind("chain", 0) == 0 || r.name.rfind("tree", 0) == 0;
+    const bool floating = r.name.find("floating") != std::string::npos;
+    if (r.nominal == 0) {
+      judge(floor_goal, r.name, r.full.median / r.floor.median, floating ? 3.0 : 2.0);
+    } else {
+      judge(rank_goal, r.name, r.full.median / r.floor.median / r.nominal, generated ? 2.0 : 1.5);
+    }
+    judge(dense_goal, r.name, r.full.median / r.dense.median, 1.0);
+    judge(tail_goal, r.name, r.full.p99 / r.full.median, 2.0);
+  }
+  std::printf("\ngoals (issue 13) on this run:\n");
+  for (const Goal* g : {&floor_goal, &dense_goal, &rank_goal, &tail_goal})
+    std::printf("  %s: %s, %d of %d%s%s\n", g->what, g->met == g->of ? "met" : "MISSED", g->met, g->of,
+                g->missed.empty() ? "" : "; missed: ", g->missed.c_str());
   if (failures) std::printf("%d set-ups FAILED (torque check or status)\n", failures);
   return failures ? 1 : 0;
 }
