@@ -603,3 +603,74 @@ def test_a_recontact_after_a_loss_ramps_its_command_in():
     assert on.contact_phase("tip") == Ph.TOUCHING and abs(on.f_star[0]) > 0
     with pytest.raises(ValueError, match="contact 'tip': life cycle recontact_ramp_time must be finite and >= 0"):
         on.set_contact_lifecycle("tip", recontact_ramp_time=-0.1)
+
+
+def _posture_track(c, loop, seconds, cmd=10.0):
+    """Per cycle: the q update() got, the posture reference it used (after it) and the phase."""
+    qs, ref, ph = [], [], []
+    for _ in range(int(round(seconds / H))):
+        qs.append(loop.q.copy())
+        loop.step(cmd)
+        ref.append(c.posture.copy())
+        ph.append(c.contact_phase("tip"))
+    return np.array(qs), np.array(ref), np.array(ph)
+
+
+def test_the_posture_returns_along_a_smooth_step_after_a_release():
+    """return_time T > 0: in the cycle the released row leaves, the controller's posture reference becomes the
+    pose of that cycle and then follows q_from + w (q_p - q_from), w = 3 s^2 - 2 s^3, s = t / T, back to the
+    reference it had (w = 0, 1/2, 1 at s = 0, 1/2, 1; 5/32 at 1/4: a smooth step, not a line); no step of the
+    posture's PD by the whole offset. A loss starts no return; set_posture ends one (the caller's wins)."""
+    T = 0.4  # 200 cycles: s = 1/4, 1/2, 1 fall on cycles
+    c, loop = _loaded(cmd=10.0, noise=0.0, return_time=T)
+    np.testing.assert_array_equal(c.posture, Q0)
+    c.release("tip")
+    qs, ref, ph = _posture_track(c, loop, 1.0)
+    k = int(np.argmax(ph == Ph.FREE))  # the cycle the row left
+    assert k > 0 and ph[k - 1] == Ph.RELEASING
+    np.testing.assert_array_equal(ref[:k], np.tile(Q0, (k, 1)))  # releasing: the reference untouched
+    q_from = qs[k]
+    assert np.abs(q_from - Q0).max() > 1e-3  # the pose has moved off the reference: there is a return
+    n = int(round(T / H))
+    for j, w in ((0, 0.0), (n // 4, 5.0 / 32.0), (n // 2, 0.5), (n, 1.0)):
+        np.testing.assert_allclose(ref[k + j], q_from + w * (Q0 - q_from), rtol=0, atol=1e-12, err_msg=str(j))
+    np.testing.assert_array_equal(ref[k], q_from)
+    np.testing.assert_allclose(ref[k + n:], np.tile(Q0, (len(ref) - k - n, 1)), rtol=0, atol=1e-12)
+    # without return_time the reference stays the caller's throughout (the PD steps by the offset)
+    c, loop = _loaded(cmd=10.0, noise=0.0)
+    c.release("tip")
+    _, ref, ph = _posture_track(c, loop, 1.0)
+    assert ph[-1] == Ph.FREE and (ref == Q0).all()
+    # set_posture during a return ends it
+    c, loop = _loaded(cmd=10.0, noise=0.0, return_time=T)
+    c.release("tip")
+    _, ref, ph = _posture_track(c, loop, 0.3)
+    assert ph[-1] == Ph.FREE and not (ref[-1] == Q0).all()
+    q1 = Q0 + 0.01
+    c.set_posture(q1, 100.0, 20.0)
+    _, ref, _ = _posture_track(c, loop, 0.5)
+    assert (ref == q1).all()
+    # a loss is no release: no return
+    c, loop = _loaded(cmd=10.0, noise=0.0, return_time=T)
+    loop.surface = None
+    _, ref, ph = _posture_track(c, loop, 0.5)
+    assert (ph == Ph.LOST).any() and (ref == Q0).all()
+    with pytest.raises(ValueError, match="return_time must be finite and >= 0"):
+        c.set_contact_lifecycle("tip", return_time=-1.0)
+
+
+def test_the_life_cycle_reapproaches_at_its_speed_the_cycle_after_the_hold():
+    """reapproach_speed: the cycle that reaches hold_time judges the hold (still: passed), the next one
+    approaches (lost for hold_time / h + 1 cycles, as an approach() between the two cycles), and the guarded
+    row drives the link along the normal at reapproach_speed, not at the first approach's 2 cm/s."""
+    c, loop = _loaded(cmd=10.0, noise=0.0, reapproach_speed=0.03)
+    k0 = len(loop.log)
+    loop.surface = None
+    loop.run(0.6, cmd=10.0)
+    ph = loop.series("phase")[k0:]
+    lost = np.where(ph == Ph.LOST)[0]
+    assert lost.size == int(round(c.contact_lifecycle("tip").hold_time / H)) + 1
+    assert (ph[lost[-1] + 1:] == Ph.APPROACHING).all()
+    vn = loop.series("vn")[k0:]
+    assert abs(vn[-1] - 0.03) < 1e-3, vn[-1]
+    assert not (loop.series("status")[k0:] & mc.Status.SAFE_STOP).any()

@@ -277,6 +277,7 @@ void bind_core(nb::module_& m) {
       .def_rw("reapproach_speed", &ContactLifecycle::reapproach_speed)
       .def_rw("approach_timeout", &ContactLifecycle::approach_timeout)
       .def_rw("recontact_ramp_time", &ContactLifecycle::recontact_ramp_time)
+      .def_rw("return_time", &ContactLifecycle::return_time)
       .def_prop_ro("touch_threshold", [](const ContactLifecycle& p) { return touchThreshold(p); },
                    "k_sigma sqrt(noise_variance) [N]");
 

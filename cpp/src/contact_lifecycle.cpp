@@ -48,6 +48,7 @@ void validateLifecycle(const std::string& c, const ContactLifecycle& p) {
   nonneg(p.reapproach_speed, "reapproach_speed");
   nonneg(p.approach_timeout, "approach_timeout");
   nonneg(p.recontact_ramp_time, "recontact_ramp_time");
+  nonneg(p.return_time, "return_time");
   if (!(p.fast_loss_fraction >= 0 && p.fast_loss_fraction < 1))
     throw std::invalid_argument("contact '" + c + "': life cycle fast_loss_fraction must lie in [0, 1) (0: off)");
   if (p.reapproach_speed > p.max_approach_speed)
@@ -71,6 +72,14 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
   const double thr = touchThreshold(p);
   const bool v_ok = std::isfinite(v_n);
   if (!std::isfinite(f_cmd)) f_cmd = s.f_d;
+  // a held loss is approached again (reapproach_speed): the last cycle judged the hold at hold_time (a
+  // failed one is the safe stop, which steps no life cycle), this one approaches
+  if (s.phase == ContactPhase::Lost && s.held && p.reapproach_speed > 0) {
+    s.phase = ContactPhase::Approaching;
+    s.speed = p.reapproach_speed;
+    s.t = 0.0;
+    ev |= kLifeReapproached;
+  }
   s.t += p.period;
   const double y_slow = s.y_slow;  // before this cycle's reading: the fast loss test's reference
   switch (s.phase) {
@@ -128,13 +137,9 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
     }
     case ContactPhase::Lost:
       s.f_d = 0.0;
-      if (s.t >= p.hold_time && v_ok && std::abs(v_n) > p.hold_speed) {
-        ev |= kLifeHoldFailed;
-      } else if (s.t >= p.hold_time && v_ok && p.reapproach_speed > 0) {
-        s.phase = ContactPhase::Approaching;
-        s.speed = p.reapproach_speed;
-        s.t = 0.0;
-        ev |= kLifeReapproached;
+      if (s.t >= p.hold_time && v_ok) {
+        if (std::abs(v_n) > p.hold_speed) ev |= kLifeHoldFailed;
+        else s.held = true;
       }
       break;
   }
@@ -157,6 +162,7 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
       s.t = 0.0;
       s.f_d = 0.0;
       s.after_loss = true;
+      s.held = false;
       ev |= kLifeLost | kLifeLeft;
     }
   }

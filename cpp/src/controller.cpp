@@ -147,6 +147,7 @@ ControllerData::ControllerData(const ControllerModel& model)
   tangential.reserve(model.options.max_contact_rows);
   for (const auto& c : model.contacts) contacts.emplace_back(c);
   for (const auto& t : model.tasks) references.push_back(zeroReference(t));
+  posture_return.q_from = posture_return.q_to = VectorXd::Zero(model.robot->nq());
 }
 
 // --- per cycle -------------------------------------------------------------------------
@@ -234,8 +235,8 @@ void enterSafeStop(ControllerData& d, std::uint32_t reason) {
 }
 
 // The life cycles of the managed contacts (contact_lifecycle.hpp), before the rows are stacked.
-void stepLifecycles(const ControllerModel& model, ControllerData& d, const Eigen::Ref<const VectorXd>& f_measured,
-                    const Eigen::Ref<const VectorXd>& f_desired) {
+void stepLifecycles(const ControllerModel& model, ControllerData& d, const Eigen::Ref<const VectorXd>& q,
+                    const Eigen::Ref<const VectorXd>& f_measured, const Eigen::Ref<const VectorXd>& f_desired) {
   const RobotModel& robot = *model.robot;
   const double fmax = model.options.max_force_command;
   Vector3d p, vel, acc;
@@ -262,7 +263,28 @@ void stepLifecycles(const ControllerModel& model, ControllerData& d, const Eigen
     if (ev & kLifeHoldFailed) enterSafeStop(d, kSafeStopHoldFailed);
     if (ev & kLifeApproachFailed) enterSafeStop(d, kSafeStopApproachFailed);
     if (st.life.phase == ContactPhase::Lost) d.status |= kContactLost;
+    // a released row left (not a loss): the posture's reference returns from the pose now (return_time);
+    // a return under way keeps its target (the reference the caller set)
+    if ((ev & kLifeLeft) && !(ev & kLifeLost) && c.lifecycle.return_time > 0) {
+      ControllerData::PostureReturn& pr = d.posture_return;
+      if (pr.cycles < 0) pr.q_to = d.q_posture;
+      pr.q_from = q;
+      pr.period = c.lifecycle.period;
+      pr.T = c.lifecycle.return_time;
+      pr.cycles = 0;
+    }
   }
+}
+
+// The posture's return (ContactLifecycle::return_time), after the life cycles and before the law: this
+// cycle's reference on the smooth step 3 s^2 - 2 s^3 (zero velocity at both ends: no step in the PD).
+void stepPostureReturn(ControllerData& d) {
+  ControllerData::PostureReturn& pr = d.posture_return;
+  if (pr.cycles < 0) return;
+  const double a = std::min(static_cast<double>(pr.cycles) * pr.period / pr.T, 1.0);
+  const double w = a * a * (3.0 - 2.0 * a);
+  d.q_posture = pr.q_from + w * (pr.q_to - pr.q_from);
+  pr.cycles = a >= 1.0 ? -1 : pr.cycles + 1;
 }
 
 // Posture, lowest priority: Gamma_0 = N_{c,m}^T (A w0 + h) with w0 = q_ddot_p (in d.w0;
@@ -607,7 +629,8 @@ std::uint32_t update(const ControllerModel& model, ControllerData& d,
   const int m_in = activeRows(model.contacts);
   if (f_measured.size() != m_in || f_desired.size() != m_in) return safeStopCycle(model, d, q, qdot);
   if (!beginCycle(model, d, q, qdot)) return d.status;
-  if (!d.safe_stop) stepLifecycles(model, d, f_measured, f_desired);
+  if (!d.safe_stop) stepLifecycles(model, d, q, f_measured, f_desired);
+  stepPostureReturn(d);  // (in the safe stop too: its posture has no PD part, the reference moves on)
   if (d.safe_stop) {  // latched (also entered just now by a failed hold)
     stackRows(model, d);
     finishCycle(model, d, true);
@@ -881,6 +904,9 @@ void Controller::setContactLifecycle(const std::string& contact, const ContactLi
     if (c.type != ContactType::Point)
       throw std::invalid_argument("contact '" + c.name + "': the life cycle is for point contacts only");
     validateLifecycle(c.name, params);
+    if (params.return_time > 0 && model_.robot->floatingBase())
+      throw std::invalid_argument("contact '" + c.name + "': life cycle return_time needs a fixed base (the "
+                                  "posture's reference is interpolated joint by joint)");
   }
   const ContactLifecycle was = c.lifecycle;
   c.lifecycle = params;
@@ -1307,6 +1333,7 @@ void Controller::setPosture(const VectorXd& q_posture, double kp, double kd) {
   if (!q_posture.allFinite() || !std::isfinite(kp) || !std::isfinite(kd) || kp < 0 || kd < 0)
     throw std::invalid_argument("posture: q must be finite and the gains finite and >= 0");
   data_.q_posture = q_posture;
+  data_.posture_return.cycles = -1;  // a return after a release ends: the caller's reference wins
   model_.posture_kp = kp;
   model_.posture_kd = kd;
 }

@@ -238,7 +238,11 @@ int main() {
     c.setForceController(table, 0, probe);
     ContactLifecycle life;
     life.enabled = true;
+    life.return_time = 0.3;       // the posture's return after each release (150 cycles)
+    life.reapproach_speed = 0.02;  // a loss held for hold_time is approached again by the controller
+    life.hold_time = 0.1;          // (50 cycles: inside the lost stretch of each 600)
     c.setContactLifecycle(table, life);
+    long return_cycles = 0, reapproaches = 0;
     const VectorXd loose = VectorXd::Constant(6, 1e6), tight = VectorXd::Constant(6, 8.0),
                    tiny = VectorXd::Constant(6, 0.5);
     unsigned phases = 0;
@@ -264,6 +268,8 @@ int main() {
       L.f_desired(1) = 10.0;
       const long calls = probe->applied_calls;
       const std::uint32_t st = c.update(L.q[k % L.q.size()], L.v[k % L.v.size()], L.f_measured, L.f_desired);
+      return_cycles += c.data().posture_return.cycles >= 0 ? 1 : 0;
+      reapproaches += (ph == ContactPhase::Lost && c.contactPhase(table) == ContactPhase::Approaching) ? 1 : 0;
       seen |= st;
       reasons |= c.data().safe_stop_reason;
       phases |= 1u << static_cast<int>(c.contactPhase(table));
@@ -279,6 +285,11 @@ int main() {
           ++wiring_errors;
       }
     });
+    if (return_cycles == 0 || reapproaches == 0) {
+      std::printf("the posture's return (%ld cycles) or the re-approach (%ld) did not run\n", return_cycles,
+                  reapproaches);
+      ++failures;
+    }
     if (phases != 0x3F) {
       std::printf("the life cycle did not pass through every phase (seen 0x%x)\n", phases);
       ++failures;

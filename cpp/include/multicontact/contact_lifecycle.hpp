@@ -26,7 +26,9 @@
 //   is set every cycle it lasts. A force that vanishes is declared lost one or two samples
 //   later. If after hold_time the link still moves faster than hold_speed along the normal,
 //   the hold failed: the controller enters its safe stop; else, with reapproach_speed > 0, the
-//   contact is approached again at that speed (kLifeReapproached).
+//   contact is approached again at that speed from the next cycle (kLifeReapproached; the cycle that
+//   reaches hold_time judges the hold, the next acts on the verdict, as an approach() between them).
+//   This is the one re-approach: the simulation's scenario key `reapproach` sets reapproach_speed.
 // * fast loss: the slow level loss_fraction f_ref sits within the noise of a small command (0.1 x
 //   5 N = 0.5 N against sigma 0.77 N), so a vanishing force was declared 3-4 periods late. Once the
 //   ramp is done, a force that FELL is a loss too: the mean reading below min(fast_loss_fraction
@@ -57,6 +59,12 @@
 //   where a ramp from 0 moved the stiction's end states by up to 0.6 N), so there a0 = 1 and f^* is
 //   in full as without the ramp; a surface that comes back onto a link held at rest gets the ramp
 //   from 0. 0 turns it off.
+// * the posture's return after a release (return_time > 0, fixed base): once a released row has left
+//   (releasing -> free; not a loss), the posture's reference moves from the pose in that cycle back to
+//   the one it had, along the smooth step 3 s^2 - 2 s^3, s = t / return_time: the freed DOF returns
+//   without the step of the posture's PD by the whole offset (2 cm x kp on make_contact's tool, which
+//   moved the other contact 1.0 N). The controller runs it in update() between the life-cycle step
+//   and the law (ControllerData::posture_return); setPosture() ends it (the caller's reference wins).
 // A row joining or leaving changes Gamma by what that row's force starts or stops being
 // compensated (J_c,i^T f_c_hat,i, the touch force at a join, the ramped-out force at a
 // release) plus the switch of its commanded acceleration; the rows of the other contacts,
@@ -111,6 +119,9 @@ struct ContactLifecycle {
   /// > 0: after a loss, the re-made row's force-control command f^* ramps in over this time from
   /// the touch [s], from the share v_n / approach speed; 0: in full at once (the re-contact note above)
   double recontact_ramp_time = 0.2;
+  /// > 0: once the released row has left, the posture's reference returns from the pose then to the
+  /// one it had along 3 s^2 - 2 s^3 over this time [s] (fixed base only); 0: at once (the PD's step)
+  double return_time = 0.0;
 };
 
 /// Throws std::invalid_argument naming the contact and the parameter (non-finite, <= 0,
@@ -134,6 +145,7 @@ struct LifecycleState {
   bool after_loss = false;  ///< lost since the last release / free approach: the next touch is a re-contact
   double authority = 1.0;   ///< commandAuthority's share this cycle (held through a release)
   double authority_from = 0.0;  ///< a re-contact's share at the touch: v_n / approach speed in [0, 1]
+  bool held = false;  ///< lost, and the hold passed its check at hold_time (re-approached next cycle)
 };
 
 /// Events of one lifecycleStep.

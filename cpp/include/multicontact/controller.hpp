@@ -138,6 +138,13 @@ struct ControllerData {
   std::vector<ContactState> contacts;     ///< one per model contact: geometry, force controllers
   std::vector<TaskReference> references;  ///< one per model task
   VectorXd q_posture;                     ///< posture reference (nq)
+  /// The posture's return after a release (ContactLifecycle::return_time): q_posture follows
+  /// q_from + w (q_to - q_from), w = 3 s^2 - 2 s^3, s = cycles period / T, from the cycle the row left.
+  struct PostureReturn {
+    VectorXd q_from, q_to;  ///< nq: the pose when the released row left, the reference it returns to
+    double period = 0.0, T = 0.0;  ///< the released contact's life-cycle period and return_time [s]
+    long cycles = -1;       ///< cycles since the row left (-1: no return under way)
+  } posture_return;
   VectorXd internal_force_target;         ///< InternalForceMode::Commanded: f_s target (support rows)
   VectorXd Gamma;        ///< the generalized force (nv)
   VectorXd tau;          ///< the torque of the actuated DOF (n_a; = Gamma on an all-actuated robot)
