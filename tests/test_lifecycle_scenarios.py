@@ -14,7 +14,8 @@ MuJoCo with its joint friction and 0.6 N^2 sensor noise.
   its release with the posture's ramped return within 0.5 N (1.04 N with the return at once);
   lose_contact's loss and re-contact (its command ramped in, recontact_ramp_time; three seeds) within
   0.5 N, and the mechanism the ramp removes (the returning board's command broke the joints loose);
-* the controller's own re-approach (reapproach_speed) runs lose_contact through the loop's phases;
+* the scenario's `reapproach` and `return_time` are the controller's life cycle (reapproach_speed,
+  return_time), not the loop's;
 * the scenario keys: defaults from the controller, bad values named; the loop's schedule and its
   logs (phase, applied desired force, torque scaling); no heap allocation per cycle through every
   phase and the torque-limit scaling.
@@ -88,6 +89,9 @@ def test_make_contact_detects_loads_releases_and_returns(make_contact):
     # released: free, no force, the posture brings the tool back up to its start height
     assert np.all(L["f_true"][t > 4.0, 0] == 0.0)
     assert abs(z[-1] - z[0]) < 5e-4, (z[0], z[-1])  # 0.32 mm (the posture's reference ramped over return_time)
+    # the controller's return starts in the cycle the row leaves: no cycle of the posture's PD stepping by the
+    # 2 cm offset (the loop's ramp started a cycle later: that cycle's 71 N m step hit the limit, posture-scaled)
+    assert (L["torque_scaling"][:, 2] == 1.0).all() and met["torque_limits"]["max_ratio"] < 0.9  # 0.83x
 
 
 def test_lose_contact_declares_holds_reapproaches_and_remakes(lose_contact):
@@ -112,19 +116,17 @@ def test_lose_contact_declares_holds_reapproaches_and_remakes(lose_contact):
     np.testing.assert_array_equal(lost_bit, p == LOST)
 
 
-def test_the_controller_reapproaches_by_itself_like_the_loop():
-    # reapproach = false (the loop schedules nothing after the loss), reapproach_speed = approach_speed: the
-    # controller's life cycle re-approaches once the loss has been held for hold_time; the same phases
+def test_the_scenarios_reapproach_and_return_are_the_controllers():
+    # one path: `reapproach` is the controller's reapproach_speed (= approach_speed; false: 0, it stays lost),
+    # `return_time` its ContactLifecycle.return_time; the loop only calls approach() / release() at their cycles
     sc = load_scenario("lose_contact")
-    sc.contacts[1].reapproach, sc.contacts[1].reapproach_speed = False, sc.contacts[1].approach_speed
-    L = Experiment(sc).run().log
-    p = L["contact_phase"][:, 1]
-    assert _transitions(p) == [APPROACHING, TOUCHING, LOADED, LOST, APPROACHING, TOUCHING, LOADED]
-    lost = L["t"][p == LOST]
-    assert lost[-1] - lost[0] == pytest.approx(sc.contacts[1].hold_time, abs=0.003)
-    sc.contacts[1].reapproach_speed = 0.0  # neither: it stays lost
+    assert Experiment(sc, duration=0.01).ctrl.contact_lifecycle("board").reapproach_speed == sc.contacts[1].approach_speed
+    sc.contacts[1].reapproach = False
+    assert Experiment(sc, duration=0.01).ctrl.contact_lifecycle("board").reapproach_speed == 0.0
     p = Experiment(sc).run().log["contact_phase"][:, 1]
     assert _transitions(p) == [APPROACHING, TOUCHING, LOADED, LOST]
+    sc = load_scenario("make_contact")
+    assert Experiment(sc, duration=0.01).ctrl.contact_lifecycle("table").return_time == sc.contacts[0].return_time == 1.0
 
 
 @pytest.mark.parametrize("name", ["make_contact", "lose_contact"])
@@ -335,7 +337,7 @@ def test_lifecycle_defaults_come_from_the_controller():
     assert c.lifecycle is False and sc.contacts[1].lifecycle is True
     for k in ("k_sigma", "ramp_time", "release_time", "loss_fraction", "loss_speed", "hold_time", "hold_speed",
               "max_normal_speed", "normal_damping", "touch_speed_tol", "max_approach_speed", "fast_loss_fraction",
-              "loss_confirm_speed", "reapproach_speed"):
+              "loss_confirm_speed", "return_time"):
         assert getattr(sc.contacts[1], k) == pytest.approx(getattr(ref, k)), k
     ex = Experiment(sc, duration=0.01)
     p = ex.ctrl.contact_lifecycle("board")

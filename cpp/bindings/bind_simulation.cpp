@@ -397,10 +397,10 @@ void bind_simulation(nb::module_& root) {
           "velocity_std, resolution, velocity_resolution, draws (k1 - k0) x joints x 2)], the servo jitter (n_steps "
           "offsets in physics steps, or []) and every fault's cycles [(k0, k1)] (the fault_active columns).")
       .def("set_lifecycle_schedule", &ClosedLoop::setLifecycleSchedule, "contact"_a, "k_approach"_a, "speed"_a,
-           "k_release"_a, "reapproach_after"_a, "return_time"_a = 0.0,
+           "k_release"_a,
            "A managed contact's schedule: approach() at `speed` in cycle k_approach, release() in cycle k_release "
-           "(< 0: never), approach() again after a loss held for reapproach_after s (< 0: never); return_time > 0: "
-           "once the released row has left, the posture's reference moves back from the pose then over return_time s.")
+           "(< 0: never). The re-approach after a held loss and the posture's return after a release are the "
+           "controller's life cycle (ContactLifecycle.reapproach_speed, return_time).")
       .def(
           "run",
           [](ClosedLoop& l, long k0, long k1) {

@@ -220,24 +220,16 @@ void ClosedLoop::setFaults(std::vector<EncoderFault> encoders, std::vector<int> 
   windows_ = windows;
 }
 
-void ClosedLoop::setLifecycleSchedule(const std::string& name, long k_approach, double speed, long k_release,
-                                      double reapproach_after, double return_time) {
+void ClosedLoop::setLifecycleSchedule(const std::string& name, long k_approach, double speed, long k_release) {
   const int c = ctrl_.contactIndex(name);  // throws on an unknown name
   const ContactLifecycle& p = ctrl_.contacts()[c].lifecycle;
   require(p.enabled, "contact '" + name + "' has no life cycle (set_contact_lifecycle)");
-  const bool approaches = k_approach >= 0 || reapproach_after >= 0.0;
-  require(!approaches || (std::isfinite(speed) && speed > 0.0 && speed <= p.max_approach_speed),
+  require(k_approach < 0 || (std::isfinite(speed) && speed > 0.0 && speed <= p.max_approach_speed),
           "contact '" + name + "': approach speed must lie in (0, max_approach_speed = " +
               std::to_string(p.max_approach_speed) + "] m/s");
-  require(std::isfinite(reapproach_after), "contact '" + name + "': reapproach_after must be finite");
-  require(std::isfinite(return_time) && return_time >= 0.0, "contact '" + name + "': return_time must be finite and >= 0");
-  require(return_time == 0.0 || nq_ == nv_, "contact '" + name + "': return_time needs a fixed base (nq = nv)");
   for (const Schedule& s : schedules_) require(s.index != c, "contact '" + name + "' already has a schedule");
   Schedule s;
   s.name = name, s.index = c, s.k_approach = k_approach, s.k_release = k_release, s.speed = speed;
-  s.reapproach_after = reapproach_after;
-  s.return_time = return_time;
-  s.q_from = s.q_to = s.q_ref = Eigen::VectorXd::Zero(nq_);
   schedules_.push_back(std::move(s));
 }
 
@@ -367,32 +359,15 @@ bool ClosedLoop::cycle(long k, Outcome& out) {
     for (size_t j = 0; j < windows_.size(); ++j)
       fa[j] = (k >= windows_[j].first && k < windows_[j].second) ? 1.0 : 0.0;
   }
-  // life-cycle schedule: approach / release / re-approach after a held loss (between cycles)
-  for (Schedule& sc : schedules_) {
+  // life-cycle schedule: approach / release at their cycles, between updates (the re-approach after a
+  // held loss and the posture's return after a release are the controller's own: ContactLifecycle)
+  for (const Schedule& sc : schedules_) {
     const ContactPhase ph = ctrl_.contactState(sc.index).life.phase;
-    // the released row left in the last cycle: the posture's reference starts at the pose now
-    if (sc.return_time > 0.0 && sc.prev == ContactPhase::Releasing && ph == ContactPhase::Free) {
-      sc.k_left = k;
-      for (int j = 0; j < nq_; ++j) sc.q_from[j] = qi[j];
-      sc.q_to = ctrl_.posture();
-    }
-    sc.prev = ph;
-    if (sc.k_left >= 0) {
-      const double a = std::min((k - sc.k_left) * ctrl_.contacts()[sc.index].lifecycle.period / sc.return_time, 1.0);
-      const double w = a * a * (3.0 - 2.0 * a);
-      sc.q_ref = sc.q_from + w * (sc.q_to - sc.q_from);
-      ctrl_.setPosture(sc.q_ref, ctrl_.postureKp(), ctrl_.model().posture_kd);
-      if (a >= 1.0) sc.k_left = -1;
-    }
-    const bool released = sc.k_release >= 0 && k >= sc.k_release;
-    if (k == sc.k_release) {
+    if (k == sc.k_release)
       ctrl_.release(sc.name);
-    } else if (!released && k == sc.k_approach && (ph == ContactPhase::Free || ph == ContactPhase::Lost)) {
+    else if (!(sc.k_release >= 0 && k >= sc.k_release) && k == sc.k_approach &&
+             (ph == ContactPhase::Free || ph == ContactPhase::Lost))
       ctrl_.approach(sc.name, sc.speed);
-    } else if (!released && ph == ContactPhase::Lost && sc.reapproach_after >= 0.0 && !ctrl_.safeStop() &&
-               ctrl_.contactState(sc.index).life.t >= sc.reapproach_after - 1e-12) {
-      ctrl_.approach(sc.name, sc.speed);
-    }
   }
   using Map = Eigen::Map<const Eigen::VectorXd>;
   const std::uint32_t st = ctrl_.update(Map(qi, nq_), Map(qdi, nv_), Map(fm, m_), Map(f_desired_.row(k), m_));

@@ -12,13 +12,11 @@
 //   divergence check: MuJoCo has not reset the state (its bad qpos / qvel / qacc warning
 //   counters have not risen)
 // Life cycles (setLifecycleSchedule): for a contact under the controller's life cycle the loop
-// calls approach() / release() at scheduled cycles, and approach() again once a lost contact has
-// been held for a set time (re-contact), before that cycle's update; contact_phase logs each
-// contact's phase after the update, f_desired_applied the force its controller was handed,
-// torque_scaling the torque limits' factors (contact, task, posture). With a return_time, once a
-// released row has left the posture's reference moves from the pose then to the one it had, along
-// a smooth step (3 s^2 - 2 s^3) over return_time: the freed DOF returns without the step of the
-// posture's PD (2 cm x kp), which shook the other contacts (1.0 N on make_contact's board).
+// calls approach() / release() at scheduled cycles, before that cycle's update; everything else
+// (the re-approach of a held loss, reapproach_speed; the posture's return after a release,
+// return_time) is the controller's life cycle, as on a robot. contact_phase logs each contact's
+// phase after the update, f_desired_applied the force its controller was handed, torque_scaling
+// the torque limits' factors (contact, task, posture).
 // Faults (setFaults, faults.hpp): encoder noise / quantisation on the q, q_dot the controller
 // sees (logged as q_input / qd_input; q / qd stay MuJoCo's), servo jitter (the period's physics
 // steps vary, t_servo logs the instant), and per fault whether it is active (fault_active).
@@ -99,12 +97,9 @@ class ClosedLoop {
 
   /// A managed contact's schedule (the controller's contact `name`, under setContactLifecycle):
   /// approach() at `speed` [m/s] in cycle `k_approach` (< 0: never), release() in cycle
-  /// `k_release` (< 0: never); after a loss, approach() at `speed` again once the contact has
-  /// been lost for `reapproach_after` [s] (< 0: never), unless the controller is in its safe stop
-  /// or the release is due.  Throws std::invalid_argument on an unknown / unmanaged contact or a
-  /// speed the controller would refuse.
-  void setLifecycleSchedule(const std::string& name, long k_approach, double speed, long k_release,
-                            double reapproach_after, double return_time = 0.0);
+  /// `k_release` (< 0: never). Throws std::invalid_argument on an unknown / unmanaged contact, a
+  /// second schedule for it or a speed the controller would refuse.
+  void setLifecycleSchedule(const std::string& name, long k_approach, double speed, long k_release);
 
   /// Cycles k0 .. k1 - 1 (0 <= k0 <= k1 <= n_steps; every log set).  Stops at the first
   /// divergence.  Throws std::invalid_argument on bad arguments (before any cycle), and lets a
@@ -142,11 +137,7 @@ class ClosedLoop {
     std::string name;  // the controller's contact (approach / release take the name)
     int index = -1;
     long k_approach = -1, k_release = -1;
-    double speed = 0.0, reapproach_after = -1.0;
-    double return_time = 0.0;  // > 0: after the release leaves, the posture's reference ramps back
-    ContactPhase prev = ContactPhase::Free;
-    long k_left = -1;          // cycle the released row left (the ramp's start); -1: no ramp
-    Eigen::VectorXd q_from, q_to, q_ref;
+    double speed = 0.0;
   };
   std::vector<Schedule> schedules_;
   Log* logByName(const std::string& name);

@@ -180,6 +180,7 @@ class Experiment:
                 var = sc.sensors[c.sensor].noise_variance or mc.ContactLifecycle().noise_variance
             try:
                 ctrl.set_contact_lifecycle(c.name, period=self.h, noise_variance=var,
+                                           reapproach_speed=c.approach_speed if c.reapproach else 0.0,
                                            **{k: getattr(c, k) for k in LIFECYCLE_PARAMS})
             except ValueError as e:
                 raise ScenarioError(sc.path, f"contacts[{i}]", str(e)) from None
@@ -208,13 +209,13 @@ class Experiment:
         return {"torque_limits": lim, "touch_threshold": np.array(thr, float), "loss_fraction": np.array(frac, float)}
 
     def _schedule_lifecycles(self, loop):
-        """Each managed contact's approach / release cycles and its re-approach after a held loss."""
+        """Each managed contact's approach / release cycles (its re-approach after a held loss and the
+        posture's return after its release are the controller's life cycle: reapproach_speed, return_time)."""
         H = self.h
         for c in self.sc.contacts:
             if c.lifecycle:
                 k_rel = -1 if c.release_at is None else int(round(c.release_at / H))
-                loop.set_lifecycle_schedule(c.name, int(round(c.approach_at / H)), c.approach_speed, k_rel,
-                                            c.hold_time if c.reapproach else -1.0, c.return_time)
+                loop.set_lifecycle_schedule(c.name, int(round(c.approach_at / H)), c.approach_speed, k_rel)
 
     def _root_body(self) -> int:
         """MuJoCo id of the robot's root body (the child of the world its first joint hangs from)."""

@@ -41,7 +41,7 @@ import numpy as np
 
 from multicontact._core import ContactLifecycle as _Lifecycle
 #: life-cycle keys that may be 0 (the others must be > 0)
-_LIFE_NONNEG = ("touch_speed_tol", "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout",
+_LIFE_NONNEG = ("touch_speed_tol", "fast_loss_fraction", "loss_confirm_speed", "approach_timeout",
                 "recontact_ramp_time")
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -302,10 +302,12 @@ CONTACT = _keys(
         positive=True),
     Key("release_at", "number", None, "s", "life cycle: release (force ramps to 0, the row leaves; default never)",
         nonneg=True),
-    Key("reapproach", "bool", True, doc="life cycle: approach again once a lost contact has been held for "
-        "`hold_time` (and the hold did not fail into the safe stop)"),
-    Key("return_time", "number", 0.0, "s", "life cycle: once the released row has left, the posture's reference "
-        "moves from the pose then back to its own along a smooth step over this time (0: at once)", nonneg=True),
+    Key("reapproach", "bool", True, doc="life cycle: the controller approaches a lost contact again at "
+        "`approach_speed` once it has been held for `hold_time` and the hold did not fail into the safe stop "
+        "(ContactLifecycle.reapproach_speed = approach_speed; false: 0, it stays lost)"),
+    Key("return_time", "number", float(_Lifecycle().return_time), "s", "life cycle: once the released row has "
+        "left, the controller moves the posture's reference from the pose then back to its own along a smooth "
+        "step 3 s^2 - 2 s^3 over this time (fixed base; 0: at once) (ContactLifecycle.return_time)", nonneg=True),
     Key("lifecycle_noise_variance", "number", None, "N^2", "life cycle: the reading's variance behind the touch "
         "threshold (default: the sensor's `noise_variance`, or the controller's default where that is 0)",
         positive=True),
@@ -328,8 +330,6 @@ CONTACT = _keys(
                        "y - k_sigma sigma), or the reading alone < min(this x y, y - sqrt(2) k_sigma sigma), y the "
                        "reading low-passed over 5 periods, while not moving away (0: off)"),
                       ("loss_confirm_speed", "m/s", "the fast loss test needs v_n >= -this (not moving away)"),
-                      ("reapproach_speed", "m/s", "> 0: the controller approaches a lost contact held for hold_time "
-                       "again itself, at this speed (0: off; the loop's `reapproach` is the other way)"),
                       ("approach_timeout", "s", "> 0: an approach without a touch after this long enters the safe stop "
                        "(0: no bound)"),
                       ("recontact_ramp_time", "s", "> 0: after a loss, the re-made row's force-control command f^* "
@@ -340,8 +340,9 @@ CONTACT = _keys(
 #: the CONTACT keys that are ContactLifecycle fields (handed to Controller.set_contact_lifecycle)
 LIFECYCLE_PARAMS = ("k_sigma", "touch_speed_tol", "approach_gain", "max_approach_speed", "ramp_time", "release_time",
                     "loss_fraction", "loss_speed", "max_normal_speed", "normal_damping", "hold_time", "hold_speed",
-                    "fast_loss_fraction", "loss_confirm_speed", "reapproach_speed", "approach_timeout",
-                    "recontact_ramp_time")
+                    "fast_loss_fraction", "loss_confirm_speed", "approach_timeout",
+                    "recontact_ramp_time", "return_time")
+#: the CONTACT keys handed to it under another name: reapproach_speed = approach_speed if `reapproach` else 0
 TASK = _keys(
     Key("name", "string", None, doc="task name (default task<i>)"),
     Key("type", "choice", REQUIRED, choices=("orientation", "point", "joint", "com"),
