@@ -657,6 +657,12 @@ def test_the_posture_returns_along_a_smooth_step_after_a_release():
     assert (ph == Ph.LOST).any() and (ref == Q0).all()
     with pytest.raises(ValueError, match="return_time must be finite and >= 0"):
         c.set_contact_lifecycle("tip", return_time=-1.0)
+    g1 = mc.load_robot("g1")  # a floating base: the joint-wise interpolation does not apply
+    cf = mc.Controller(g1)
+    cf.add_point_contact("hand", g1.link_names[-1], P, N)
+    with pytest.raises(ValueError, match="contact 'hand': life cycle return_time needs a fixed base"):
+        cf.set_contact_lifecycle("hand", return_time=1.0)
+    cf.set_contact_lifecycle("hand", return_time=0.0)  # off: fine
 
 
 def test_the_life_cycle_reapproaches_at_its_speed_the_cycle_after_the_hold():

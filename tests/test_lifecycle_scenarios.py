@@ -91,7 +91,7 @@ def test_make_contact_detects_loads_releases_and_returns(make_contact):
     assert abs(z[-1] - z[0]) < 5e-4, (z[0], z[-1])  # 0.32 mm (the posture's reference ramped over return_time)
     # the controller's return starts in the cycle the row leaves: no cycle of the posture's PD stepping by the
     # 2 cm offset (the loop's ramp started a cycle later: that cycle's 71 N m step hit the limit, posture-scaled)
-    assert (L["torque_scaling"][:, 2] == 1.0).all() and met["torque_limits"]["max_ratio"] < 0.9  # 0.83x
+    assert (L["torque_scaling"] == 1.0).all() and met["torque_limits"]["max_ratio"] < 0.9  # 0.83x, none scaled
 
 
 def test_lose_contact_declares_holds_reapproaches_and_remakes(lose_contact):
