@@ -175,3 +175,32 @@ def test_parts_designed_for_another_servo_period_are_refused():
         c.set_joint_friction(mc._core.JointFrictionModel(coulomb=fc, viscous=0 * fc))
     c.set_joint_friction(mc._core.JointFrictionModel(coulomb=fc, viscous=0 * fc, h=0.001))
     assert c.update(Q, np.zeros(6), np.array([5.0, 5.0]), np.array([5.0, 5.0])) & mc.Status.NON_FINITE_STATE == 0
+
+
+def test_the_per_cycle_geometry_update_never_raises_and_keeps_the_last_good_geometry():
+    """update_contact_geometry (the servo loop's form of set_contact_geometry, which raises): a point or
+    normal not finite, or a zero normal, keeps the previous geometry and flags the next update only; the
+    normal is normalised; a line contact's moment axis follows the normal (orthogonal to it, nearest the
+    previous one). A per-cycle method: numpy arrays, as update."""
+    c = mc.Controller(mc.load_robot("puma560"))
+    c.add_point_contact("p", "link6", [0, 0, 0.165], [0, 0, -1])
+    c.add_line_contact("l", "link6", [0, -0.135, 0.03], [0, -1, 0], [1, 0, 0])
+    f = np.zeros(3)
+    assert c.update_contact_geometry("p", np.array([0.0, 0.0, 0.16]), np.array([0.0, 0.1, -2.0])) == 0
+    good = c.contact_info("p")
+    np.testing.assert_allclose(good["normal"], np.array([0.0, 0.1, -2.0]) / np.hypot(0.1, 2.0), atol=1e-15)
+    for point, normal in (([0, 0, 0.16], [np.nan, 0, 1]), ([0, 0, 0.16], [0.0, 0.0, 0.0]), ([np.inf, 0, 0], [0, 0, -1])):
+        assert c.update_contact_geometry("p", np.array(point, float), np.array(normal, float)) == mc.Status.INPUT_OUT_OF_RANGE
+        info = c.contact_info("p")
+        np.testing.assert_array_equal(info["normal"], good["normal"])
+        np.testing.assert_array_equal(info["point"], good["point"])
+        assert c.compute_torques(Q, np.zeros(6), f, f) & mc.Status.INPUT_OUT_OF_RANGE
+    assert not c.compute_torques(Q, np.zeros(6), f, f) & mc.Status.INPUT_OUT_OF_RANGE  # flagged once
+    n = np.array([0.3, -1.0, 0.2])
+    assert c.update_contact_geometry("l", np.array([0, -0.135, 0.03]), n) == 0
+    info = c.contact_info("l")
+    a1 = np.array([1.0, 0.0, 0.0]) - (n / np.linalg.norm(n)) * (n[0] / np.linalg.norm(n))  # Gram-Schmidt
+    np.testing.assert_allclose(info["axis1"], a1 / np.linalg.norm(a1), atol=1e-12)
+    assert abs(info["axis1"] @ info["normal"]) < 1e-12
+    with pytest.raises(ValueError):  # the set-up form still refuses it
+        c.set_contact_geometry("p", [0.0, 0.0, 0.16], [0.0, 0.0, 0.0])

@@ -456,6 +456,12 @@ void bind_core(nb::module_& m) {
            "Move a (sliding) contact: point in the link frame, normal and axes in the world.")
       .def("set_contact_geometry", &setContactGeometryK<ContactHandle>, "handle"_a, "point"_a, "normal"_a,
            "axis1"_a = nb::none(), "axis2"_a = nb::none())
+      .def("update_contact_geometry", [](Controller& c, const std::string& n, const Vector3d& point,
+                                         const Vector3d& normal) {
+        return c.updateContactGeometry(contactAt(c, n), point, normal);
+      }, "name"_a, "point"_a, "normal"_a,
+           "The servo loop's geometry update: never raises on the geometry (a bad one keeps the previous and "
+           "flags the next update INPUT_OUT_OF_RANGE); the axes follow the normal. Returns that flag.")
       .def("set_force_controller", &setForceControllerK<std::string>, "contact"_a, "row"_a, "controller"_a)
       .def("set_force_controller", &setForceControllerK<ContactHandle>, "contact"_a, "row"_a, "controller"_a)
       .def("force_controller", &forceControllerK<std::string>, "contact"_a, "row"_a)

@@ -264,9 +264,7 @@ bool ClosedLoop::cycle(long k, Outcome& out) {
       out = {k, Reason::NonFinite};
       return false;
     }
-    const int c = contact_index_[i];
-    const ContactState& ct = ctrl_.contactState(c);
-    ctrl_.setContactGeometry(c, Vector3d(p[0], p[1], p[2]), Vector3d(nn[0], nn[1], nn[2]), ct.axis1, ct.axis2);
+    ctrl_.updateContactGeometry(contact_index_[i], Vector3d(p[0], p[1], p[2]), Vector3d(nn[0], nn[1], nn[2]));
   }
   double *fm = f_measured_.row(k), *ft = f_true_.row(k), *cn = normal_.row(k), *cp = contact_point_.row(k),
          *cpl = contact_point_link_.row(k), *sl = slip_speed_.row(k), *sv = sensing_variance_.row(k),

@@ -598,7 +598,8 @@ std::uint32_t safeStopCycle(const ControllerModel& model, ControllerData& d, con
 std::uint32_t computeTorques(const ControllerModel& model, ControllerData& d,
                              const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& qdot,
                              const Eigen::Ref<const VectorXd>& f_star, const Eigen::Ref<const VectorXd>& f_hat) {
-  d.status = kOk;
+  d.status = d.pending_status;  // flags raised between cycles (updateContactGeometry)
+  d.pending_status = kOk;
   const int m_in = activeRows(model.contacts);
   if (f_star.size() != m_in || f_hat.size() != m_in) return safeStopCycle(model, d, q, qdot);
   if (!beginCycle(model, d, q, qdot)) return d.status;
@@ -625,7 +626,8 @@ std::uint32_t computeTorques(const ControllerModel& model, ControllerData& d,
 std::uint32_t update(const ControllerModel& model, ControllerData& d,
                      const Eigen::Ref<const VectorXd>& q, const Eigen::Ref<const VectorXd>& qdot,
                      const Eigen::Ref<const VectorXd>& f_measured, const Eigen::Ref<const VectorXd>& f_desired) {
-  d.status = kOk;
+  d.status = d.pending_status;  // flags raised between cycles (updateContactGeometry)
+  d.pending_status = kOk;
   const int m_in = activeRows(model.contacts);
   if (f_measured.size() != m_in || f_desired.size() != m_in) return safeStopCycle(model, d, q, qdot);
   if (!beginCycle(model, d, q, qdot)) return d.status;
@@ -839,6 +841,29 @@ void Controller::setContactGeometry(int index, const Vector3d& point, const Vect
 void Controller::setContactGeometry(ContactHandle h, const Vector3d& point, const Vector3d& normal,
                                     const Vector3d& axis1, const Vector3d& axis2) {
   setContactGeometry(contactIndex(h), point, normal, axis1, axis2);
+}
+
+std::uint32_t Controller::updateContactGeometry(int index, const Vector3d& point, const Vector3d& normal) noexcept {
+  const double len = normal.norm();
+  if (index < 0 || index >= static_cast<int>(model_.contacts.size()) || !point.allFinite() || !normal.allFinite() ||
+      !(len >= 1e-9)) {
+    data_.pending_status |= kInputOutOfRange;
+    return kInputOutOfRange;
+  }
+  const Contact& c = model_.contacts[index];
+  ContactState& g = data_.contacts[index];
+  g.point = point;
+  g.normal = normal / len;
+  if (c.type != ContactType::Point) {  // the axes follow the normal: Gram-Schmidt, the previous as the guess
+    Vector3d a1 = g.axis1 - g.normal * g.normal.dot(g.axis1);
+    if (!(a1.norm() > 1e-6)) a1 = g.normal.unitOrthogonal();
+    g.axis1 = a1.normalized();
+    if (c.type == ContactType::Plane) {
+      const Vector3d a2 = g.normal.cross(g.axis1);
+      g.axis2 = a2.dot(g.axis2) < 0 ? Vector3d(-a2) : a2;  // the previous handedness
+    }
+  }
+  return kOk;
 }
 
 void Controller::setForceController(ContactHandle h, int row, std::shared_ptr<ForceController> fc) {

@@ -155,6 +155,7 @@ struct ControllerData {
   // --- limits and the safe stop ---
   bool safe_stop = false;              ///< latched until Controller::clearSafeStop
   int bad_state_cycles = 0;            ///< consecutive cycles with an unusable state (tau held)
+  std::uint32_t pending_status = kOk;  ///< flags raised between cycles (updateContactGeometry), for the next one
   std::uint32_t safe_stop_reason = 0;  ///< SafeStopReason bits
   TorqueScaling scaling;               ///< the factors the torque limits applied this cycle
   VectorXd qdot_bounded;               ///< q_dot clamped to its bounds (nv scratch)
@@ -215,6 +216,11 @@ class Controller {
                           const Vector3d& axis1, const Vector3d& axis2);
   void setContactGeometry(ContactHandle h, const Vector3d& point, const Vector3d& normal,
                           const Vector3d& axis1, const Vector3d& axis2);
+  /// The servo loop's form (a geometry estimate every cycle): never throws, allocates nothing. The
+  /// normal is normalised and a line / plane contact's moment axes re-orthogonalised against it
+  /// (Gram-Schmidt); a point or normal that is not finite, a normal near zero or a bad index keep the
+  /// previous geometry and flag the next update (kInputOutOfRange). Returns the flag.
+  std::uint32_t updateContactGeometry(int index, const Vector3d& point, const Vector3d& normal) noexcept;
   void setForceController(const std::string& contact, int row, std::shared_ptr<ForceController> fc);
   void setForceController(ContactHandle h, int row, std::shared_ptr<ForceController> fc);
   /// The force controller of a contact's row (null: none); throws on a bad index or row.
@@ -320,8 +326,8 @@ class Controller {
   bool tangentialFrictionOn() const { return model_.tangential_friction_on; }
   const TangentialFrictionModel& tangentialFriction() const { return model_.tangential_friction; }
   /// Per cycle, before update: a contact's measured tangential force (world, the force the
-  /// robot applies to the environment, as f_c; friction_extraction.hpp). Kept until set again;
-  /// checked in the cycle (not finite or beyond max_force: not obeyed, kInputOutOfRange).
+  /// robot applies to the environment, as f_c; friction_extraction.hpp). Serves that cycle only;
+  /// checked in the cycle (not finite, beyond max_force or not set again: not obeyed, kInputOutOfRange).
   /// Allocation-free; throws only on a bad index, as setContactGeometry.
   void setTangentialForce(int index, const Vector3d& f_t);
   /// A contact's tangential state: the input, the coefficient estimate, the f_t compensated.

@@ -39,7 +39,8 @@ enum Status : std::uint32_t {
   kInputOutOfRange = 1u << 22,    ///< |q_dot| or a force command beyond its bound: clamped; a measured
                                   ///< tangential force not finite or beyond its bound: not obeyed;
                                   ///< q beyond its joint limits by > 10 % of the range, or a base
-                                  ///< quaternion off unit norm: flagged
+                                  ///< quaternion off unit norm: flagged; a per-cycle contact geometry
+                                  ///< (updateContactGeometry) not finite: the previous one kept
   kSensorFault = 1u << 23,        ///< a force controller reported a SensorFault on its reading
 };
 
