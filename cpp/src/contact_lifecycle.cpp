@@ -78,6 +78,7 @@ std::uint32_t lifecycleStep(const ContactLifecycle& p, LifecycleState& s, double
     s.phase = ContactPhase::Approaching;
     s.speed = p.reapproach_speed;
     s.t = 0.0;
+    s.held = false;
     ev |= kLifeReapproached;
   }
   s.t += p.period;
