@@ -17,6 +17,26 @@ def aob():
     return make_aob(design_aob(settling_time=0.23, ks=6000.0, h=0.002))
 
 
+def test_a_task_switched_on_again_holds_where_it_is_then():
+    """A task whose reference was only held (never set) and that is switched off and on again holds the
+    value at the new start, not its first cycle's (a step of the whole motion meanwhile); a reference the
+    caller set is kept."""
+    none = np.zeros(0)
+    c = mc.Controller(ROBOT)
+    c.add_joint_task("j4", ["joint4"], 100.0, 20.0)
+    c.add_joint_task("j5", ["joint5"], 100.0, 20.0)
+    c.update(Q0, np.zeros(6), none, none)
+    c.set_task_reference("j5", [Q0[4] + 0.1])  # set by the caller
+    for name in ("j4", "j5"):
+        c.set_task_active(name, False)
+    q1 = Q0 + 0.2
+    c.update(q1, np.zeros(6), none, none)
+    for name in ("j4", "j5"):
+        c.set_task_active(name, True)
+    c.update(q1, np.zeros(6), none, none)
+    np.testing.assert_allclose(c.task_error, [0.0, Q0[4] + 0.1 - q1[4]], atol=1e-12)
+
+
 def test_an_unset_reference_holds_the_current_value():
     """A point task whose reference was never set tracked the world origin (1403 N m on the
     first cycle, status OK); now its first cycle takes the current value: zero error, and the

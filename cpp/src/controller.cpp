@@ -1267,10 +1267,13 @@ void Controller::removeTask(const std::string& name) {
 }
 
 void Controller::setTaskActive(const std::string& name, bool active) {
-  MotionTask& t = model_.tasks[taskIndex(name)];
+  const int i = taskIndex(name);
+  MotionTask& t = model_.tasks[i];
   const bool was = t.active;
   t.active = active;
   try { checkRowCapacity(); } catch (...) { t.active = was; throw; }
+  TaskReference& r = data_.references[i];
+  if (active && !was && r.held) r.set = false;  // switched on again: hold the value then (next cycle)
 }
 
 namespace {
@@ -1306,6 +1309,7 @@ void Controller::setTaskReference(int index, const VectorXd& x_d, const VectorXd
   r.xdot_d = xdot_d;
   r.xddot_d = xddot_d;
   r.set = true;
+  r.held = false;
 }
 
 void Controller::setTaskReference(TaskHandle h, const VectorXd& x_d, const VectorXd& xdot_d,
@@ -1330,6 +1334,7 @@ void Controller::setOrientationReference(int index, const Matrix3d& R_d, const V
   r.xdot_d = w_d;
   r.xddot_d = wdot_d;
   r.set = true;
+  r.held = false;
 }
 
 void Controller::setOrientationReference(TaskHandle h, const Matrix3d& R_d, const Vector3d& w_d,

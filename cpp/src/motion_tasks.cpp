@@ -173,6 +173,7 @@ void holdCurrentValue(const RobotModel& model, const RobotData& data, const Moti
       break;
   }
   ref.set = true;
+  ref.held = true;
 }
 
 }  // namespace multicontact

@@ -43,6 +43,9 @@ struct TaskReference {
   /// (x_d = x or R_d = R, zero velocity and acceleration), so that an unset task holds
   /// where it is instead of tracking the world origin.
   bool set = false;
+  /// the reference is that held value, not one the caller set: a task switched on again holds
+  /// where it is then, instead of stepping back to where it was at its first cycle
+  bool held = false;
 };
 
 /// Check a task against its robot (sizes, finite gains, unit axes); throws
