@@ -311,6 +311,11 @@ def test_lifecycle_set_up_errors():
     with pytest.raises(ValueError, match="approach speed must lie in"):
         c.approach("tip", 0.5)
     assert c.contact_lifecycle("tip").touch_threshold == pytest.approx(4.0 * np.sqrt(0.6))
+    c.approach("tip", 0.02)  # a new life cycle starts free: refused on a contact that is not
+    with pytest.raises(ValueError, match="contact 'tip' is approaching: change its life cycle while it is free"):
+        c.set_contact_lifecycle("tip", loss_fraction=0.3)
+    assert c.contact_phase("tip") == mc.ContactPhase.APPROACHING  # unchanged
+    c.release("tip")
 
 
 def test_the_other_contacts_barely_move_when_one_joins_or_leaves():

@@ -933,6 +933,12 @@ void Controller::setContactLifecycle(const std::string& contact, const ContactLi
       throw std::invalid_argument("contact '" + c.name + "': life cycle return_time needs a fixed base (the "
                                   "posture's reference is interpolated joint by joint)");
   }
+  // a new life cycle starts free: on a managed contact that is not, its row (or its loss hold) would
+  // leave at once, without the release's ramp
+  const ContactPhase phase = data_.contacts[i].life.phase;
+  if (c.lifecycle.enabled && phase != ContactPhase::Free)
+    throw std::invalid_argument("contact '" + c.name + "' is " + phaseName(phase) +
+                                ": change its life cycle while it is free (release it first)");
   const ContactLifecycle was = c.lifecycle;
   c.lifecycle = params;
   try {
