@@ -330,7 +330,7 @@ int main(int argc, char** argv) {
     } else {
       judge(rank_goal, r.name, r.full.median / r.floor.median / r.nominal, generated ? 2.0 : 1.5);
     }
-    judge(dense_goal, r.name, r.full.median / r.dense.median, 1.0);
+    if (r.dense.median > 0) judge(dense_goal, r.name, r.full.median / r.dense.median, 1.0);  // ("profile": none)
     judge(tail_goal, r.name, r.full.p99 / r.full.median, 2.0);
   }
   std::printf("\ngoals (issue 13) on this run:\n");
