@@ -172,3 +172,28 @@ def test_absurd_force_commands_are_clamped_and_flagged():
     sb = b.update(Q0, np.zeros(6), np.array([4.0]), np.array([1e4]))
     assert sa & mc.Status.INPUT_OUT_OF_RANGE and not sb & mc.Status.INPUT_OUT_OF_RANGE
     np.testing.assert_array_equal(a.tau, b.tau)
+
+
+def test_the_per_cycle_reference_updates_never_raise_and_keep_the_last_good_reference():
+    """update_task_reference / update_orientation_reference (the servo loop's forms; the set_ forms raise):
+    a value that is not finite, of the wrong size, or an R that is no rotation keeps the previous reference
+    and flags the next update only (NON_FINITE_COMMAND); a good one is obeyed as set_task_reference's."""
+    none = np.zeros(0)
+    c = mc.Controller(ROBOT)
+    c.add_joint_task("j4", ["joint4"], 100.0, 20.0)
+    c.add_orientation_task("tool", "link6", 100.0, 20.0)
+    z = np.zeros(1)
+    assert c.update_task_reference("j4", np.array([Q0[3] + 0.1]), z, z) == 0
+    R, _ = ROBOT.link_pose(Q0, "link6")
+    assert c.update_orientation_reference("tool", R, np.zeros(3), np.zeros(3)) == 0
+    assert c.update(Q0, np.zeros(6), none, none) == 0
+    good = c.task_error.copy()
+    np.testing.assert_allclose(good, [0.1, 0.0, 0.0, 0.0], atol=1e-12)
+    flag = mc.Status.NON_FINITE_COMMAND
+    for x in (np.array([np.nan]), np.array([0.1, 0.2])):
+        assert c.update_task_reference("j4", x, np.zeros(x.size), np.zeros(x.size)) == flag
+    assert c.update_orientation_reference("tool", 2.0 * R, np.zeros(3), np.zeros(3)) == flag
+    assert c.update_task_reference("tool", z, z, z) == flag  # an orientation task
+    assert c.update(Q0, np.zeros(6), none, none) & flag
+    np.testing.assert_allclose(c.task_error, good, atol=1e-12)  # the previous references
+    assert c.update(Q0, np.zeros(6), none, none) == 0  # flagged once

@@ -564,6 +564,16 @@ void bind_core(nb::module_& m) {
            "omega"_a = nb::none(), "omega_dot"_a = nb::none())
       .def("set_orientation_reference", &setOrientationReferenceK<TaskHandle>, "handle"_a, "R"_a,
            "omega"_a = nb::none(), "omega_dot"_a = nb::none())
+      .def("update_task_reference", [](Controller& c, const std::string& n, const VectorXd& x,
+                                       const VectorXd& xdot, const VectorXd& xddot) {
+        return c.updateTaskReference(taskAt(c, n), x, xdot, xddot);
+      }, "name"_a, "x"_a, "xdot"_a, "xddot"_a,
+           "The servo loop's reference update: never raises on the values (a bad one keeps the previous and "
+           "flags the next update NON_FINITE_COMMAND). Returns that flag.")
+      .def("update_orientation_reference", [](Controller& c, const std::string& n, const Matrix3d& R,
+                                              const Vector3d& w, const Vector3d& wdot) {
+        return c.updateOrientationReference(taskAt(c, n), R, w, wdot);
+      }, "name"_a, "R"_a, "omega"_a, "omega_dot"_a, "As update_task_reference, for an orientation task.")
       .def("set_task_gains", &setTaskGainsK<std::string>, "name"_a, "kp"_a, "kd"_a)
       .def("set_task_gains", &setTaskGainsK<TaskHandle>, "handle"_a, "kp"_a, "kd"_a)
       .def_prop_ro("task_names", [](const Controller& c) {

@@ -1348,6 +1348,45 @@ void Controller::setOrientationReference(TaskHandle h, const Matrix3d& R_d, cons
   setOrientationReference(taskIndex(h), R_d, w_d, wdot_d);
 }
 
+std::uint32_t Controller::updateTaskReference(int index, const Eigen::Ref<const VectorXd>& x_d,
+                                              const Eigen::Ref<const VectorXd>& xdot_d,
+                                              const Eigen::Ref<const VectorXd>& xddot_d) noexcept {
+  const bool ok = index >= 0 && index < static_cast<int>(model_.tasks.size()) &&
+                  model_.tasks[index].type != TaskType::Orientation && x_d.size() == model_.tasks[index].rows() &&
+                  xdot_d.size() == x_d.size() && xddot_d.size() == x_d.size() && x_d.allFinite() &&
+                  xdot_d.allFinite() && xddot_d.allFinite();
+  if (!ok) {
+    data_.pending_status |= kNonFiniteCommand;
+    return kNonFiniteCommand;
+  }
+  TaskReference& r = data_.references[index];
+  r.x_d = x_d;
+  r.xdot_d = xdot_d;
+  r.xddot_d = xddot_d;
+  r.set = true;
+  r.held = false;
+  return kOk;
+}
+
+std::uint32_t Controller::updateOrientationReference(int index, const Matrix3d& R_d, const Vector3d& w_d,
+                                                     const Vector3d& wdot_d) noexcept {
+  const bool ok = index >= 0 && index < static_cast<int>(model_.tasks.size()) &&
+                  model_.tasks[index].type == TaskType::Orientation && R_d.allFinite() && w_d.allFinite() &&
+                  wdot_d.allFinite() && (R_d.transpose() * R_d - Matrix3d::Identity()).norm() <= 1e-6 &&
+                  R_d.determinant() > 0;
+  if (!ok) {
+    data_.pending_status |= kNonFiniteCommand;
+    return kNonFiniteCommand;
+  }
+  TaskReference& r = data_.references[index];
+  r.R_d = R_d;
+  r.xdot_d = w_d;
+  r.xddot_d = wdot_d;
+  r.set = true;
+  r.held = false;
+  return kOk;
+}
+
 void Controller::setTaskGains(int index, const VectorXd& kp, const VectorXd& kd) {
   if (index < 0 || index >= static_cast<int>(model_.tasks.size()))
     throw std::invalid_argument("motion task index " + std::to_string(index) + " out of range");

@@ -122,6 +122,19 @@ int main() {
       ++failures;
     }
   });
+  {  // the servo loop's reference and geometry updates (a trajectory's samples, a geometry estimate)
+    Controller& c = *a.ctrl;
+    c.clearSafeStop();
+    VectorXd x(2), zero = VectorXd::Zero(2);
+    const Vector3d p0 = c.contactState(1).point, n0 = c.contactState(1).normal;
+    counted("PUMA560: per-cycle task reference and contact geometry updates", 300, [&](long k) {
+      x(0) = c.taskReference(1).x_d(0) + 1e-5 * (k % 3);  // the joint-4 task
+      c.updateTaskReference(1, x.head(1), zero.head(1), zero.head(1));
+      c.updateTaskReference(0, x.head(2), zero.head(2), zero.head(2));  // a wrong size: refused, no throw
+      c.updateContactGeometry(1, p0 + Vector3d(1e-6 * (k % 5), 0, 0), n0);
+      c.update(a.q[k % a.q.size()], a.v[0], a.f_measured, a.f_desired);
+    });
+  }
   {  // the wrong-size force vector's cycle is the latched safe stop's law, without latching it
     Controller& c = *a.ctrl;
     const int m = c.contactRows();

@@ -279,6 +279,14 @@ class Controller {
   void setTaskReference(TaskHandle h, const VectorXd& x_d, const VectorXd& xdot_d, const VectorXd& xddot_d);
   void setOrientationReference(int index, const Matrix3d& R_d, const Vector3d& w_d, const Vector3d& wdot_d);
   void setOrientationReference(TaskHandle h, const Matrix3d& R_d, const Vector3d& w_d, const Vector3d& wdot_d);
+  /// The servo loop's forms (a trajectory's sample every cycle): never throw, allocate nothing. A
+  /// bad index, task type or size, or a value that is not finite (R_d not a rotation) keeps the
+  /// previous reference and flags the next update (kNonFiniteCommand); returns the flag.
+  std::uint32_t updateTaskReference(int index, const Eigen::Ref<const VectorXd>& x_d,
+                                    const Eigen::Ref<const VectorXd>& xdot_d,
+                                    const Eigen::Ref<const VectorXd>& xddot_d) noexcept;
+  std::uint32_t updateOrientationReference(int index, const Matrix3d& R_d, const Vector3d& w_d,
+                                           const Vector3d& wdot_d) noexcept;
   void setTaskGains(int index, const VectorXd& kp, const VectorXd& kd);
   void setTaskGains(TaskHandle h, const VectorXd& kp, const VectorXd& kd);
   int taskIndex(const std::string& name) const;

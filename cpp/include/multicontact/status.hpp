@@ -15,7 +15,8 @@ enum Status : std::uint32_t {
   kDynamicsFailed = 1u << 2,      ///< A not positive definite: the last torque held, then zero
   kContactRankDeficient = 1u << 3,///< Lambda_c^-1 ill-conditioned: regularised (see report)
   kTaskRankDeficient = 1u << 4,   ///< Lambda_mc^-1 ill-conditioned: regularised
-  kNonFiniteCommand = 1u << 5,    ///< a non-finite f_c^*, f_c_hat or desired force: row zeroed
+  kNonFiniteCommand = 1u << 5,    ///< a non-finite f_c^*, f_c_hat or desired force: row zeroed; a
+                                  ///< per-cycle task reference not usable: the previous one kept
   kMeasurementRejected = 1u << 6, ///< a force controller rejected a non-finite measurement
   kMissingForceController = 1u << 7, ///< update() on a row without a force controller
   kNonFiniteTorque = 1u << 8,     ///< (defensive) the torque was not finite: b + g instead (or 0)
