@@ -1291,6 +1291,9 @@ void checkVector(const MotionTask& t, const VectorXd& v, const char* what) {
   if (!v.allFinite())
     throw std::invalid_argument("motion task '" + t.name + "': " + what + " is not finite");
 }
+bool isRotation(const Matrix3d& R) {
+  return R.allFinite() && (R.transpose() * R - Matrix3d::Identity()).norm() <= 1e-6 && R.determinant() > 0;
+}
 }  // namespace
 
 const TaskReference& Controller::taskReference(int index) const {
@@ -1310,12 +1313,7 @@ void Controller::setTaskReference(int index, const VectorXd& x_d, const VectorXd
   checkVector(t, x_d, "x_d");
   checkVector(t, xdot_d, "xdot_d");
   checkVector(t, xddot_d, "xddot_d");
-  TaskReference& r = data_.references[index];
-  r.x_d = x_d;
-  r.xdot_d = xdot_d;
-  r.xddot_d = xddot_d;
-  r.set = true;
-  r.held = false;
+  updateTaskReference(index, x_d, xdot_d, xddot_d);  // checked above: it takes them
 }
 
 void Controller::setTaskReference(TaskHandle h, const VectorXd& x_d, const VectorXd& xdot_d,
@@ -1330,17 +1328,11 @@ void Controller::setOrientationReference(int index, const Matrix3d& R_d, const V
   const MotionTask& t = model_.tasks[index];
   if (t.type != TaskType::Orientation)
     throw std::invalid_argument("motion task '" + t.name + "' is not an orientation task");
-  if (!R_d.allFinite() || (R_d.transpose() * R_d - Matrix3d::Identity()).norm() > 1e-6 ||
-      R_d.determinant() < 0)
+  if (!isRotation(R_d))
     throw std::invalid_argument("motion task '" + t.name + "': R_d is not a rotation matrix");
   if (!w_d.allFinite() || !wdot_d.allFinite())
     throw std::invalid_argument("motion task '" + t.name + "': angular reference is not finite");
-  TaskReference& r = data_.references[index];
-  r.R_d = R_d;
-  r.xdot_d = w_d;
-  r.xddot_d = wdot_d;
-  r.set = true;
-  r.held = false;
+  updateOrientationReference(index, R_d, w_d, wdot_d);  // checked above: it takes them
 }
 
 void Controller::setOrientationReference(TaskHandle h, const Matrix3d& R_d, const Vector3d& w_d,
@@ -1371,9 +1363,8 @@ std::uint32_t Controller::updateTaskReference(int index, const Eigen::Ref<const 
 std::uint32_t Controller::updateOrientationReference(int index, const Matrix3d& R_d, const Vector3d& w_d,
                                                      const Vector3d& wdot_d) noexcept {
   const bool ok = index >= 0 && index < static_cast<int>(model_.tasks.size()) &&
-                  model_.tasks[index].type == TaskType::Orientation && R_d.allFinite() && w_d.allFinite() &&
-                  wdot_d.allFinite() && (R_d.transpose() * R_d - Matrix3d::Identity()).norm() <= 1e-6 &&
-                  R_d.determinant() > 0;
+                  model_.tasks[index].type == TaskType::Orientation && isRotation(R_d) && w_d.allFinite() &&
+                  wdot_d.allFinite();
   if (!ok) {
     data_.pending_status |= kNonFiniteCommand;
     return kNonFiniteCommand;
