@@ -5,6 +5,10 @@
 
 namespace multicontact {
 
+// Rows up to which the damped inverse tries the subspace paths (their arrays are sized for it;
+// above, the eigen path; at 24 rows the complement path still took 0.8x its time: bench_inverse).
+constexpr int kSubspaceRows = 24;
+
 void RobustInverseWorkspace::resize(int n) {
   s.setZero(n);
   eig.setZero(n);
@@ -20,10 +24,7 @@ void RobustInverseWorkspace::resize(int n) {
   swap.setZero(k);
   b.setZero(k);
   W.setZero(n, n);
-  Q.setZero(n, n);
-  K.setZero(n, n);
-  KL.setZero(n, n);
-  Ki.setZero(n, n);
+  subspace.setZero(n >= 5 ? 12 * kSubspaceRows * kSubspaceRows + 3 * kSubspaceRows : 0);  // the subspace paths' arrays (55 kB)
   group.setZero(n);
   first.setZero(n);
   count.setZero(n);
@@ -354,32 +355,6 @@ int dampedEigenJacobi(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eig
   return rank;
 }
 
-// O (=, or += sign x) A B for column-major blocks (O m x n, A m x k, B k x n, or B^T with
-// transB): O's columns as sums of A's columns, each a contiguous axpy (Eigen's lazy products
-// walk A's rows, strided, at these shapes).
-template <class MO, class MA, class MB>
-void multiply(MO&& O, const MA& A, const MB& B, bool transB, double sign, bool accumulate) {
-  const Eigen::Index m = O.rows(), n = O.cols(), k = A.cols();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    double* o = O.col(j).data();
-    if (!accumulate)
-      for (Eigen::Index i = 0; i < m; ++i) o[i] = 0.0;
-    for (Eigen::Index p = 0; p < k; ++p) {
-      const double b = sign * (transB ? B(j, p) : B(p, j));
-      const double* a = A.col(p).data();
-      for (Eigen::Index i = 0; i < m; ++i) o[i] += b * a[i];
-    }
-  }
-}
-
-// O = A^T B (O k x n, A m x k, B m x n): dots of contiguous columns.
-template <class MO, class MA, class MB>
-void multiplyTransposed(MO&& O, const MA& A, const MB& B) {
-  const int m = static_cast<int>(A.rows());
-  for (Eigen::Index j = 0; j < O.cols(); ++j)
-    for (Eigen::Index i = 0; i < O.rows(); ++i) O(i, j) = dot(A.col(i).data(), B.col(j).data(), m);
-}
-
 // g(C) from the large invariant subspace alone, for a spectrum that splits far from t (rows
 // nearly equal to others, e.g. contacts 1 um apart: eigenvalues ~1e-12 beside ~0.1). The rows
 // that pass the Cholesky in priority order span it to first order; orthogonal iteration
@@ -392,77 +367,423 @@ void multiplyTransposed(MO&& O, const MA& A, const MB& B) {
 // |C Q - Q K| bounds the subspace's angle below 1e-9 (its error in g then stays below the
 // rounding of P C P / t^2, eps |C| / t^2); otherwise -1 (the eigen path decides). emin, emax:
 // the bounds sigma and lambda (their ratio a lower bound on the condition number).
-constexpr int kSubspaceRows = 8;  // above, the eigen path below is the cheaper one (bench_inverse)
-int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
-                   RobustInverseWorkspace& ws, double t, double& emin, double& emax, const std::uint64_t* failed) {
+// Its rows are known at compile time (M = m, five to kSubspaceExactRows): every product's inner
+// loop runs over a column's M rows, unrolled. With the size known only at run time the loops'
+// set-up costs more than the arithmetic (m = 6: 1.31 against 0.45 us; bench_inverse); above
+// eight rows the path below, in blocks of the kept and failed rows, does less work.
+constexpr int kSubspaceExactRows = 8;
+//
+// L L^T = K (n x n, lower halves, leading dimension M); false on a pivot that is not positive.
+template <int M>
+bool smallCholesky(const double* K, double* L, int n) {
+  const double tiny = std::numeric_limits<double>::min();
+  for (int j = 0; j < n; ++j) {
+    double p = K[j + j * M];
+    for (int k = 0; k < j; ++k) p -= L[j + k * M] * L[j + k * M];
+    if (!(p >= tiny)) return false;  // also catches NaN
+    const double d = std::sqrt(p), inv = 1.0 / d;
+    L[j + j * M] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double a = K[i + j * M];
+      for (int k = 0; k < j; ++k) a -= L[i + k * M] * L[j + k * M];
+      L[i + j * M] = a * inv;
+    }
+  }
+  return true;
+}
+
+// Q = W L^-T (columns: W = Q L^T, L lower n x n), i.e. Q orthonormal when L L^T = W^T W.
+template <int M>
+void rightSolveLowerTransposed(const double* W, const double* L, int n, double* Q) {
+  for (int j = 0; j < n; ++j) {
+    double* q = Q + j * M;
+    for (int i = 0; i < M; ++i) q[i] = W[i + j * M];
+    for (int p = 0; p < j; ++p) {
+      const double l = L[j + p * M];
+      const double* qp = Q + p * M;
+      for (int i = 0; i < M; ++i) q[i] -= l * qp[i];
+    }
+    const double inv = 1.0 / L[j + j * M];
+    for (int i = 0; i < M; ++i) q[i] *= inv;
+  }
+}
+
+// O = A B (A M x k, B k x n), or O -= A B^T (B n x k), column by column.
+template <int M>
+void productInto(double* O, const double* A, const double* B, int k, int n, bool transB, bool subtract) {
+  for (int j = 0; j < n; ++j) {
+    double* o = O + j * M;
+    if (!subtract)
+      for (int i = 0; i < M; ++i) o[i] = 0.0;
+    for (int p = 0; p < k; ++p) {
+      const double b = (subtract ? -1.0 : 1.0) * (transB ? B[j + p * M] : B[p + j * M]);
+      const double* a = A + p * M;
+      for (int i = 0; i < M; ++i) o[i] += b * a[i];
+    }
+  }
+}
+
+// O = A^T B (A M x k, B M x n; O k x n): dots of columns.
+template <int M>
+void transposedProduct(double* O, const double* A, const double* B, int k, int n) {
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < k; ++i) {
+      double acc = 0.0;
+      for (int r = 0; r < M; ++r) acc += A[r + i * M] * B[r + j * M];
+      O[i + j * M] = acc;
+    }
+}
+
+// `dropped`: the rows that failed the Cholesky; `scratch`: six M x M arrays.
+template <int M>
+int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eigen::MatrixXd> G, double t,
+                   double& emin, double& emax, std::uint64_t dropped, double* scratch) {
+  const int kl = M - __builtin_popcountll(dropped);
+  if (kl <= 0 || kl >= M) return -1;
+  double *C = scratch, *W = C + M * M, *Q = W + M * M, *K = Q + M * M, *L = K + M * M, *X = L + M * M;
+  double trace_c = 0.0;
+  for (int j = 0; j < M; ++j)
+    for (int i = 0; i < M; ++i) C[i + j * M] = Cin(i, j);
+  for (int j = 0; j < M; ++j) trace_c += C[j + j * M];
+  for (int j = 0, c = 0; j < M; ++j)  // the kept columns of C: one power step from their coordinates
+    if (!((dropped >> j) & 1)) {
+      for (int i = 0; i < M; ++i) W[i + c * M] = C[i + j * M];
+      ++c;
+    }
+  double lambda = 0.0, sigma = 0.0;
+  for (int it = 0;; ++it) {
+    // Q = orth(W) by Cholesky QR (W^T W = L L^T, Q = W L^-T): the columns are far from dependent
+    transposedProduct<M>(K, W, W, kl, kl);
+    if (!smallCholesky<M>(K, L, kl)) return -1;
+    rightSolveLowerTransposed<M>(W, L, kl, Q);
+    productInto<M>(W, C, Q, M, kl, false, false);  // W = C Q
+    transposedProduct<M>(K, Q, W, kl, kl);         // K = Q^T C Q
+    double res = 0.0, trace_k = 0.0;
+    for (int j = 0; j < kl; ++j) {
+      trace_k += K[j + j * M];
+      for (int i = 0; i < j; ++i) K[i + j * M] = K[j + i * M] = 0.5 * (K[i + j * M] + K[j + i * M]);
+    }
+    for (int j = 0; j < kl; ++j) {  // |C Q - Q K|^2, the residual in X's column 0
+      double* r = X;
+      for (int i = 0; i < M; ++i) r[i] = W[i + j * M];
+      for (int p = 0; p < kl; ++p) {
+        const double k = K[p + j * M];
+        const double* qp = Q + p * M;
+        for (int i = 0; i < M; ++i) r[i] -= k * qp[i];
+      }
+      for (int i = 0; i < M; ++i) res += r[i] * r[i];
+    }
+    if (!smallCholesky<M>(K, L, kl)) return -1;
+    // X = L^-1 (lower), trace(K^-1) = |L^-1|_F^2
+    double trace_kinv = 0.0;
+    for (int j = 0; j < kl; ++j) {
+      X[j + j * M] = 1.0 / L[j + j * M];
+      for (int i = j + 1; i < kl; ++i) {
+        double acc = 0.0;
+        for (int k = j; k < i; ++k) acc += L[i + k * M] * X[k + j * M];
+        X[i + j * M] = -acc / L[i + i * M];
+      }
+      for (int i = j; i < kl; ++i) trace_kinv += X[i + j * M] * X[i + j * M];
+    }
+    lambda = 1.0 / trace_kinv;                  // <= the smallest kept eigenvalue
+    sigma = std::max(trace_c - trace_k, 0.0);   // about the sum of the others
+    if (!(lambda >= t) || !(sigma < t)) return -1;
+    if (std::sqrt(res) <= 1e-9 * (lambda - sigma)) break;
+    if (it == 3) return -1;
+  }
+  for (int j = 0; j < kl; ++j)  // L^-1 into K (X is needed below)
+    for (int i = j; i < kl; ++i) K[i + j * M] = X[i + j * M];
+  // Y = Q L^-T (M x kl): Q K^-1 Q^T = Y Y^T; into L (free now)
+  double* Y = L;
+  for (int j = 0; j < kl; ++j) {
+    double* y = Y + j * M;
+    for (int i = 0; i < M; ++i) y[i] = 0.0;
+    for (int p = 0; p <= j; ++p) {  // (L^-T)(p, j) = (L^-1)(j, p)
+      const double l = K[j + p * M];
+      const double* qp = Q + p * M;
+      for (int i = 0; i < M; ++i) y[i] += l * qp[i];
+    }
+  }
+  // P C P with P = I - Q Q^T, projected on both sides last (as the eigen path's): X = C P, X = P X, X = X P
+  for (int i = 0; i < M * M; ++i) X[i] = C[i];
+  productInto<M>(X, W, Q, kl, M, true, true);   // X = C - (C Q) Q^T
+  transposedProduct<M>(K, Q, X, kl, M);          // R = Q^T X (kl x M, in K)
+  for (int j = 0; j < M; ++j)                    // X -= Q R
+    for (int p = 0; p < kl; ++p) {
+      const double r = K[p + j * M];
+      const double* qp = Q + p * M;
+      double* x = X + j * M;
+      for (int i = 0; i < M; ++i) x[i] -= r * qp[i];
+    }
+  productInto<M>(W, X, Q, M, kl, false, false);  // W = X Q
+  productInto<M>(X, W, Q, kl, M, true, true);    // X -= W Q^T
+  sigma = 0.0;
+  for (int i = 0; i < M; ++i) sigma += X[i + i * M];
+  if (!(sigma < t)) return -1;
+  const double t2 = t * t;
+  for (int j = 0; j < M; ++j)
+    for (int i = j; i < M; ++i) {
+      double acc = 0.0;
+      for (int p = 0; p < kl; ++p) acc += Y[i + p * M] * Y[j + p * M];
+      G(i, j) = G(j, i) = 0.5 * (X[i + j * M] + X[j + i * M]) / t2 + acc;
+    }
+  emin = std::max(sigma, 0.0);
+  emax = lambda;
+  return kl;
+}
+
+// Dense helpers on compact column-major blocks (leading dimension = rows) for the path below,
+// written as column updates (contiguous, independent lanes) or short dots with four chains: at
+// a few rows the adds' latency, not their count, bounds the work.
+inline double shortDot(const double* a, const double* b, int n) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += a[i] * b[i];
+    s1 += a[i + 1] * b[i + 1];
+    s2 += a[i + 2] * b[i + 2];
+    s3 += a[i + 3] * b[i + 3];
+  }
+  for (; i < n; ++i) s0 += a[i] * b[i];
+  return (s0 + s1) + (s2 + s3);
+}
+
+// O (m x n) = (accumulate ? O : 0) + alpha A B, A m x k, B k x n.
+void multiplyNN(double* O, const double* A, const double* B, int m, int k, int n, double alpha, bool accumulate) {
+  for (int j = 0; j < n; ++j) {
+    double* o = O + j * m;
+    if (!accumulate)
+      for (int i = 0; i < m; ++i) o[i] = 0.0;
+    for (int p = 0; p < k; ++p) {
+      const double b = alpha * B[p + j * k];
+      const double* a = A + p * m;
+      for (int i = 0; i < m; ++i) o[i] += b * a[i];
+    }
+  }
+}
+
+// O (k x n) = (accumulate ? O : 0) + alpha A^T B, A m x k, B m x n.
+void multiplyTN(double* O, const double* A, const double* B, int m, int k, int n, double alpha, bool accumulate) {
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < k; ++i) {
+      const double v = alpha * shortDot(A + i * m, B + j * m, m);
+      O[i + j * k] = accumulate ? O[i + j * k] + v : v;
+    }
+}
+
+// Symmetric part of the n x n S, in place (exactly symmetric).
+void symmetrize(double* S, int n) {
+  for (int j = 0; j < n; ++j)
+    for (int i = j + 1; i < n; ++i) S[i + j * n] = S[j + i * n] = 0.5 * (S[i + j * n] + S[j + i * n]);
+}
+
+// S = L L^T in place (n x n, lower; the upper half zeroed), r: the reciprocal pivots; false on a
+// pivot that is not positive (also NaN).
+bool choleskyInPlace(double* S, double* r, int n) {
+  for (int j = 0; j < n; ++j) {
+    double* sj = S + j * n;
+    for (int k = 0; k < j; ++k) {  // column j -= L(j, k) column k (rows j..n-1)
+      const double l = S[j + k * n];
+      const double* sk = S + k * n;
+      for (int i = j; i < n; ++i) sj[i] -= l * sk[i];
+    }
+    if (!(sj[j] > 0.0)) return false;
+    const double d = std::sqrt(sj[j]);
+    r[j] = 1.0 / d;
+    sj[j] = d;
+    for (int i = j + 1; i < n; ++i) sj[i] *= r[j];
+    for (int i = 0; i < j; ++i) sj[i] = 0.0;
+  }
+  return true;
+}
+
+// B (n x k) <- L^-1 B (forward substitution as column updates); r: L's reciprocal pivots. Each
+// step p runs over all k columns (independent chains: a substitution is a chain of n steps).
+void solveLower(const double* L, const double* r, double* B, int n, int k) {
+  for (int p = 0; p < n; ++p) {
+    const double* l = L + p * n;
+    for (int j = 0; j < k; ++j) {
+      double* b = B + j * n;
+      const double v = (b[p] *= r[p]);
+      for (int i = p + 1; i < n; ++i) b[i] -= v * l[i];
+    }
+  }
+}
+
+// B (n x k) <- L^-T B (back substitution: dots with L's columns), all columns per step.
+void solveLowerTransposed(const double* L, const double* r, double* B, int n, int k) {
+  for (int p = n - 1; p >= 0; --p) {
+    const double* l = L + p * n + p + 1;
+    for (int j = 0; j < k; ++j) {
+      double* b = B + j * n;
+      b[p] = (b[p] - shortDot(l, b + p + 1, n - p - 1)) * r[p];
+    }
+  }
+}
+
+// The same g(C) from the Cholesky's complement, for m rows at run time. With the kept rows K
+// (kl of them) and the failed ones F (ks) of the priority-order Cholesky, A = C_KK, B = C_KF,
+// D = C_FF, X = A^-1 B: the large set's first estimate span(C E_K) is span [I; X^T] (K rows
+// first), its orthogonal complement span [-X; I] =: N0, and C N0 = [0; S], S = D - B^T A^-1 B
+// (the Schur complement, small). One Newton step on the invariant-subspace equation (the same
+// as one power step) gives X1 = X + A^-1 X Z, Z = Mn^-1 S, Mn = N0^T N0 = I + X^T X, after which
+// C N1 = N0 Z for N1 = [-X1; I], so the span's residual is at most |A^-1 X Z| |Z| (quadratic:
+// sigma^2 / lambda^2 against the first estimate's sigma / lambda) and N1^T C N1 = S + Z^T X^T A^-1 X Z.
+// Then, with Q1 = [I; X1^T], K1 = Q1^T C Q1 and Mn1 = N1^T N1,
+//   g(C) = Q1 K1^-1 Q1^T + N1 Mn1^-1 (N1^T C N1) Mn1^-1 N1^T / t^2
+// (the formula above in these bases), taken when every kept eigenvalue is >= t (1 / trace as
+// above), every other one < t (trace(Mn1^-1 N1^T C N1)) and the residual bounds the span's angle
+// below 1e-9; otherwise -1. Its work is in blocks of kl and ks rows, not m x m projections; the
+// small part is N1 (...) N1^T, so its rounding (S's, of size eps |C|) stays in the small directions.
+int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G, double t,
+                     double& emin, double& emax, std::uint64_t dropped, double* scratch) {
   const int m = static_cast<int>(C.rows());
+  const int ks = __builtin_popcountll(dropped), kl = m - ks;
+  if (kl <= 0 || ks <= 0) return -1;
+  int ki[kSubspaceRows], fi[kSubspaceRows];
+  for (int i = 0, a = 0, b = 0; i < m; ++i) {
+    if ((dropped >> i) & 1) fi[b++] = i; else ki[a++] = i;
+  }
+  const int n2 = m * m;
+  double *A = scratch, *La = A + n2, *B = La + n2, *D = B + n2, *X = D + n2, *S = X + n2, *Z = S + n2,
+         *T1 = Z + n2, *T2 = T1 + n2, *Y = T2 + n2, *U = Y + n2, *ra = U + n2, *rn = ra + m, *rk = rn + m;
+  for (int j = 0; j < kl; ++j)
+    for (int i = 0; i < kl; ++i) A[i + j * kl] = La[i + j * kl] = C(ki[i], ki[j]);
+  for (int j = 0; j < ks; ++j) {
+    for (int i = 0; i < kl; ++i) B[i + j * kl] = C(ki[i], fi[j]);
+    for (int i = 0; i < ks; ++i) D[i + j * ks] = C(fi[i], fi[j]);
+  }
+  if (!choleskyInPlace(La, ra, kl)) return -1;
+  double* H = T1;  // La^-1 B; X = La^-T H; S = D - H^T H
+  for (int i = 0; i < kl * ks; ++i) H[i] = B[i];
+  solveLower(La, ra, H, kl, ks);
+  for (int i = 0; i < kl * ks; ++i) X[i] = H[i];
+  solveLowerTransposed(La, ra, X, kl, ks);
+  for (int i = 0; i < ks * ks; ++i) S[i] = D[i];
+  multiplyTN(S, H, H, kl, ks, ks, -1.0, true);
+  symmetrize(S, ks);
+  // Mn = I + X^T X = Ln Ln^T (>= I); Z = Mn^-1 S
+  double* Ln = T2;
+  multiplyTN(Ln, X, X, kl, ks, ks, 1.0, false);
+  for (int i = 0; i < ks; ++i) Ln[i + i * ks] += 1.0;
+  if (!choleskyInPlace(Ln, rn, ks)) return -1;
+  for (int i = 0; i < ks * ks; ++i) Z[i] = S[i];
+  solveLower(Ln, rn, Z, ks, ks);
+  solveLowerTransposed(Ln, rn, Z, ks, ks);
+  double trace_z = 0.0;  // the small eigenvalues' sum to first order (sigma below): no split, no path
+  for (int i = 0; i < ks; ++i) trace_z += Z[i + i * ks];
+  if (!(trace_z < t)) return -1;
+  // the Newton step: dX = A^-1 X Z (in T1); the residual's bound |dX| |Z|
+  double* dX = T1;
+  multiplyNN(dX, X, Z, kl, ks, ks, 1.0, false);
+  solveLower(La, ra, dX, kl, ks);
+  solveLowerTransposed(La, ra, dX, kl, ks);
+  const double res = std::sqrt(shortDot(dX, dX, kl * ks) * shortDot(Z, Z, ks * ks));
+  // S1 = N1^T C N1 = S + Z^T (X^T A^-1 X) Z, with LX = La^-1 X (in Y), Xa = LX^T LX (in T2)
+  double *LX = Y, *Xa = T2, *XaZ = U;
+  for (int i = 0; i < kl * ks; ++i) LX[i] = X[i];
+  solveLower(La, ra, LX, kl, ks);
+  multiplyTN(Xa, LX, LX, kl, ks, ks, 1.0, false);
+  multiplyNN(XaZ, Xa, Z, ks, ks, ks, 1.0, false);
+  multiplyTN(S, Z, XaZ, ks, ks, ks, 1.0, true);
+  symmetrize(S, ks);
+  for (int i = 0; i < kl * ks; ++i) X[i] += dX[i];  // X1
+  // Mn1 = I + X1^T X1 = Ln Ln^T; Ts = Ln^-1 S1 Ln^-T (in Z; V = Ln^-1 S1 in T1); sigma = trace(Ts)
+  multiplyTN(Ln, X, X, kl, ks, ks, 1.0, false);
+  for (int i = 0; i < ks; ++i) Ln[i + i * ks] += 1.0;
+  if (!choleskyInPlace(Ln, rn, ks)) return -1;
+  double *V = T1, *Ts = Z;
+  for (int i = 0; i < ks * ks; ++i) V[i] = S[i];
+  solveLower(Ln, rn, V, ks, ks);
+  for (int j = 0; j < ks; ++j)
+    for (int i = 0; i < ks; ++i) Ts[i + j * ks] = V[j + i * ks];
+  solveLower(Ln, rn, Ts, ks, ks);
+  symmetrize(Ts, ks);
+  double sigma = 0.0;
+  for (int i = 0; i < ks; ++i) sigma += Ts[i + i * ks];
+  if (!(std::max(sigma, 0.0) < t)) return -1;
+  // K1 = A + B X1^T + X1 F1, F1 = B^T + D X1^T (ks x kl, in T1; X1^T in Y)
+  double *X1t = Y, *F1 = T1;
+  for (int j = 0; j < ks; ++j)
+    for (int i = 0; i < kl; ++i) X1t[j + i * ks] = X[i + j * kl];
+  for (int j = 0; j < kl; ++j)
+    for (int i = 0; i < ks; ++i) F1[i + j * ks] = B[j + i * kl];
+  multiplyNN(F1, D, X1t, ks, ks, kl, 1.0, true);
+  multiplyNN(A, B, X1t, kl, ks, kl, 1.0, true);
+  multiplyNN(A, X, F1, kl, ks, kl, 1.0, true);
+  symmetrize(A, kl);
+  double* Lk = A;
+  if (!choleskyInPlace(Lk, rk, kl)) return -1;
+  // Yt = Lk^-1 Q1^T (kl x m; the rows of Y = Q1 Lk^-T as columns): column ki[i] = Lk^-1 e_i,
+  // column fi[j] = Lk^-1 X1(:, j); |Y|^2 = trace(K1^-1 Q1^T Q1) >= 1 / lambda_min
+  double* Yt = T1;  // (F1 is no longer needed; Ln, in T2, is)
+  for (int c = 0; c < m; ++c) {
+    double* y = Yt + c * kl;
+    for (int i = 0; i < kl; ++i) y[i] = 0.0;
+  }
+  for (int i = 0; i < kl; ++i) Yt[i + ki[i] * kl] = 1.0;
+  for (int j = 0; j < ks; ++j)
+    for (int i = 0; i < kl; ++i) Yt[i + fi[j] * kl] = X[i + j * kl];
+  solveLower(Lk, rk, Yt, kl, m);
+  const double lambda = 1.0 / shortDot(Yt, Yt, kl * m);  // <= the smallest kept eigenvalue
+  if (!(lambda >= t) || !(res <= 1e-9 * (lambda - sigma))) return -1;
+  // Ut = Ln^-1 N1^T (ks x m): column ki[i] = -Ln^-1 X1(i, :)^T, column fi[j] = Ln^-1 e_j
+  double* Ut = U;
+  for (int i = 0; i < kl; ++i)
+    for (int c = 0; c < ks; ++c) Ut[c + ki[i] * ks] = -X1t[c + i * ks];
+  for (int j = 0; j < ks; ++j)
+    for (int c = 0; c < ks; ++c) Ut[c + fi[j] * ks] = c == j ? 1.0 : 0.0;
+  solveLower(Ln, rn, Ut, ks, m);
+  // G = Y Y^T + (W U^T + U W^T) / (2 t^2), W = U Ts: as column updates of the m-row columns of
+  // Y, U and W (transposed into B, D, S), then made exactly symmetric
+  double *Ym = B, *Um = D, *Wm = S, *Gf = X;
+  for (int c = 0; c < m; ++c) {
+    for (int i = 0; i < kl; ++i) Ym[c + i * m] = Yt[i + c * kl];
+    for (int i = 0; i < ks; ++i) Um[c + i * m] = Ut[i + c * ks];
+  }
+  multiplyNN(Wm, Um, Ts, m, ks, ks, 1.0, false);
+  const double h = 0.5 / (t * t);
+  for (int j = 0; j < m; ++j) {
+    double* g = Gf + j * m;
+    for (int i = 0; i < m; ++i) g[i] = 0.0;
+    for (int c = 0; c < kl; ++c) {
+      const double y = Ym[j + c * m];
+      const double* yc = Ym + c * m;
+      for (int i = 0; i < m; ++i) g[i] += y * yc[i];
+    }
+    for (int c = 0; c < ks; ++c) {
+      const double u = h * Um[j + c * m], w = h * Wm[j + c * m];
+      const double *uc = Um + c * m, *wc = Wm + c * m;
+      for (int i = 0; i < m; ++i) g[i] += u * wc[i] + w * uc[i];
+    }
+  }
+  for (int j = 0; j < m; ++j)
+    for (int i = j; i < m; ++i) G(i, j) = G(j, i) = 0.5 * (Gf[i + j * m] + Gf[j + i * m]);
+  emin = std::max(sigma, 0.0);
+  emax = lambda;
+  return kl;
+}
+
+// The subspace path for 5 <= m <= kSubspaceRows, -1 otherwise (or when it does not apply).
+int dampedSubspaceRows(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
+                       RobustInverseWorkspace& ws, double t, double& emin, double& emax, const std::uint64_t* failed) {
+  const int m = static_cast<int>(C.rows());
+  if (m > kSubspaceRows || ws.subspace.size() < 12 * kSubspaceRows * kSubspaceRows) return -1;
   std::uint64_t dropped = 0;
   if (failed) {
     dropped = *failed;
   } else {
     factorInOrder(C, ws.L.topLeftCorner(m, m), t, true, &dropped, nullptr);
   }
-  const int kl = m - __builtin_popcountll(dropped);
-  if (kl == 0 || kl == m) return -1;
-  auto Q = ws.Q.topLeftCorner(m, kl);
-  auto W = ws.W.topLeftCorner(m, kl);
-  auto K = ws.K.topLeftCorner(kl, kl);
-  auto KL = ws.KL.topLeftCorner(kl, kl);
-  auto Ki = ws.Ki.topLeftCorner(kl, kl);
-  for (int j = 0, c = 0; j < m; ++j)  // the kept columns of C: one power step from their coordinates
-    if (!((dropped >> j) & 1)) W.col(c++) = C.col(j);
-  const double tiny = std::numeric_limits<double>::min();
-  double trace_c = 0.0;
-  for (int i = 0; i < m; ++i) trace_c += C(i, i);
-  double lambda = 0.0, sigma = 0.0;
-  auto r = ws.tmp.head(m);
-  for (int it = 0;; ++it) {
-    // Q = orth(W) by Cholesky QR (W^T W = R^T R, Q = W R^-1): the columns are far from dependent
-    multiplyTransposed(K, W, W);
-    if (!factorInOrder(K, KL, tiny, false, nullptr, nullptr)) return -1;
-    invertFactor(KL, Ki, kl);  // R^-T, lower
-    multiply(Q, W, Ki, true, 1.0, false);
-    multiply(W, C, Q, false, 1.0, false);
-    multiplyTransposed(K, Q, W);
-    double res = 0.0, trace_k = 0.0;
-    for (int j = 0; j < kl; ++j) {
-      trace_k += K(j, j);
-      for (int i = 0; i < j; ++i) K(i, j) = K(j, i) = 0.5 * (K(i, j) + K(j, i));
-    }
-    for (int j = 0; j < kl; ++j) {  // |C Q - Q K|^2
-      r = W.col(j);
-      for (int p = 0; p < kl; ++p) r -= K(p, j) * Q.col(p);
-      res += r.squaredNorm();
-    }
-    if (!factorInOrder(K, KL, tiny, false, nullptr, nullptr)) return -1;
-    lambda = 1.0 / invertFactor(KL, Ki, kl);  // <= the smallest kept eigenvalue
-    sigma = std::max(trace_c - trace_k, 0.0);   // about the sum of the others
-    if (!(lambda >= t) || !(sigma < t)) return -1;
-    if (std::sqrt(res) <= 1e-9 * (lambda - sigma)) break;
-    if (it == 3) return -1;
+  double* scratch = ws.subspace.data();
+  if (m > kSubspaceExactRows) return dampedComplement(C, G, t, emin, emax, dropped, scratch);
+  switch (m) {
+    case 5: return dampedSubspace<5>(C, G, t, emin, emax, dropped, scratch);
+    case 6: return dampedSubspace<6>(C, G, t, emin, emax, dropped, scratch);
+    case 7: return dampedSubspace<7>(C, G, t, emin, emax, dropped, scratch);
+    case 8: return dampedSubspace<8>(C, G, t, emin, emax, dropped, scratch);
+    default: return -1;
   }
-  // P C P with P = I - Q Q^T, projected on both sides last (as the eigen path's): X = C P, X = P X, X = X P
-  auto X = ws.L.topLeftCorner(m, m);
-  auto R = ws.V.topLeftCorner(kl, m);
-  X = C;
-  multiply(X, W, Q, true, -1.0, true);
-  multiplyTransposed(R, Q, X);
-  multiply(X, Q, R, false, -1.0, true);
-  multiply(W, X, Q, false, 1.0, false);
-  multiply(X, W, Q, true, -1.0, true);
-  sigma = 0.0;
-  for (int i = 0; i < m; ++i) sigma += X(i, i);
-  if (!(sigma < t)) return -1;
-  productFromInverse(Ki, nullptr, kl, KL);  // K^-1
-  multiply(W, Q, KL, false, 1.0, false);
-  auto V = ws.V.topLeftCorner(m, m);
-  multiply(V, W, Q, true, 1.0, false);  // Q K^-1 Q^T
-  const double t2 = t * t;
-  for (int j = 0; j < m; ++j)
-    for (int i = j; i < m; ++i) G(i, j) = G(j, i) = 0.5 * ((X(i, j) + X(j, i)) / t2 + V(i, j) + V(j, i));
-  emin = std::max(sigma, 0.0);
-  emax = lambda;
-  return kl;
 }
 
 // g(C) for the symmetric C (m x m) into G: the damped inverse's eigen path (see the header).
@@ -475,7 +796,7 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
   if (m <= 2) return dampedEigenSmall(C, G, t, emin, emax);
   if (m <= kJacobiRows) return dampedEigenJacobi(C, G, t, emin, emax);
   if (m <= kSubspaceRows) {
-    const int split = dampedSubspace(C, G, ws, t, emin, emax, failed);
+    const int split = dampedSubspaceRows(C, G, ws, t, emin, emax, failed);
     if (split >= 0) return split;
     emax = 0.0, emin = std::numeric_limits<double>::infinity();
   }

@@ -203,7 +203,8 @@ int main() {
   // no heap allocation on any path, the workspace sized once (as the controller does): the
   // exact inverse, few small, few large, balanced, rows merged (to the exact inverse and to
   // the eigen-solver), one or two rows (closed form), three or four (Jacobi in local
-  // storage), up to eight split far from t (the subspace path), Jacobi above 48 rows, DropRows
+  // storage), up to eight split far from t (the subspace path), 9-24 split far from t (the
+  // complement path), Jacobi above 48 rows, DropRows
   {
     struct Case {
       MatrixXd M;
@@ -240,6 +241,9 @@ int main() {
     VectorXd e6(6);
     e6 << 1e-12, 2e-12, 0.3, 0.5, 0.8, 1.2;
     cases.push_back({fromSpectrum(e6), RankStrategy::Damped});  // 6 rows, split far from t: the subspace path
+    VectorXd e16(16);
+    e16 << 1e-12, 2e-12, 3e-12, 5e-12, 8e-12, VectorXd::LinSpaced(11, 0.2, 1.0);
+    cases.push_back({fromSpectrum(e16), RankStrategy::Damped});  // 16 rows, split far from t: the complement path
     VectorXd e60 = VectorXd::LinSpaced(60, 0.0, 1.0);
     cases.push_back({fromSpectrum(e60), RankStrategy::Damped});  // Jacobi
     RobustInverseWorkspace ws(64);

@@ -26,14 +26,15 @@
 //    path; the two agree to rounding as the rows meet (tests/test_linalg.py). One or two
 //    rows: the eigen-decomposition in closed form (one Jacobi rotation); three or four:
 //    cyclic Jacobi in local storage (cheaper than the set-up below at that size). Five to
-//    eight rows whose spectrum splits far from t (rows nearly equal to others): the rows
-//    that pass the Cholesky in priority order start an orthogonal iteration Q <- orth(C Q)
-//    on the large set's span, and g(C) = Q K^-1 Q^T + P C P / t^2 with K = Q^T C Q,
-//    P = I - Q Q^T (the second formula below with any orthonormal basis of that span),
-//    taken only when the kept eigenvalues are provably >= t (1 / trace(K^-1)), the others
-//    < t (trace(P C P)) and the residual |C Q - Q K| bounds the span's angle below 1e-9;
-//    otherwise, and above eight rows (measured: there the tridiagonal path is cheaper),
-//    the eigen path. Up to 48 rows
+//    24 rows whose spectrum splits far from t (rows nearly equal to others): from the rows
+//    that pass the Cholesky in priority order, g(C) = Q K^-1 Q^T + P C P / t^2 with Q an
+//    orthonormal basis of the large set's span, K = Q^T C Q, P = I - Q Q^T (the second
+//    formula below with any basis of that span); five to eight rows (sizes compiled in) by
+//    orthogonal iteration Q <- orth(C Q), 9-24 rows in blocks of the kept rows K and the
+//    failed ones F: span [I; X^T] with X = A^-1 B (A = C_KK, B = C_KF) refined by one Newton
+//    step, its complement [-X; I] and the Schur complement of A; taken only when the kept
+//    eigenvalues are provably >= t, the others < t and the span's residual bounds its angle
+//    below 1e-9; otherwise, and above 24 rows, the eigen path. Up to 48 rows
 //    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
 //    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
 //    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
@@ -103,7 +104,7 @@ struct RobustInverseWorkspace {
   // u2: U's diagonals, l: multipliers, swap: row i and i + 1 exchanged), right-hand side
   Eigen::VectorXd u0, u1, u2, l, swap, b;
   Eigen::MatrixXd W;  // m x k: C times the selected eigenvectors
-  Eigen::MatrixXd Q, K, KL, Ki;  // the subspace path: basis, Q^T C Q, its factor and inverse factor
+  Eigen::VectorXd subspace;  // the subspace paths' arrays (up to 24 rows)
   Eigen::VectorXi group, first;  // identical rows merged: row i's group, a group's first row
   Eigen::VectorXd count;         // rows per group
 };
