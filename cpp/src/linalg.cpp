@@ -24,10 +24,14 @@ void RobustInverseWorkspace::resize(int n) {
   swap.setZero(k);
   b.setZero(k);
   W.setZero(n, n);
-  subspace.setZero(n >= 5 ? 12 * kSubspaceRows * kSubspaceRows + 3 * kSubspaceRows : 0);  // the subspace paths' arrays (55 kB)
+  subspace.setZero(n >= 3 ? 12 * kSubspaceRows * kSubspaceRows + 3 * kSubspaceRows : 0);  // the subspace paths' arrays (55 kB)
   group.setZero(n);
   first.setZero(n);
   count.setZero(n);
+  block.setZero(n);
+  order.setZero(n);
+  Cb.setZero(n, n);
+  Gb.setZero(n, n);
 }
 
 namespace {
@@ -230,13 +234,15 @@ int sturmCount(const double* d, const double* e, int n, double x) {
 // G = C^-1 when every eigenvalue of C is >= t (then the damped inverse is the exact one):
 // Cholesky, and trace(C^-1) <= 1 / t as the test (1 / e_min <= trace(C^-1)). False otherwise.
 bool exactInverse(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
-                  RobustInverseWorkspace& ws, double t) {
+                  RobustInverseWorkspace& ws, double t, double* trace_inv = nullptr) {
   const int m = static_cast<int>(C.rows());
   auto Lt = ws.L.topLeftCorner(m, m);
   if (!factorInOrder(C, Lt, t, false, nullptr, nullptr)) return false;
   auto Linv = ws.V.topLeftCorner(m, m);
-  if (!(invertFactor(Lt, Linv, m) * t <= 1.0)) return false;
+  const double ti = invertFactor(Lt, Linv, m);
+  if (!(ti * t <= 1.0)) return false;
   productFromInverse(Linv, nullptr, m, G);
+  if (trace_inv) *trace_inv = ti;
   return true;
 }
 
@@ -364,10 +370,21 @@ int dampedEigenJacobi(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eig
 // the eigen path's second formula with the large set's eigenvectors replaced by any
 // orthonormal basis of their span. Taken only when every kept eigenvalue is >= t
 // (1 / trace(K^-1) >= t), every other one < t (trace(P C P) < t) and the residual
-// |C Q - Q K| bounds the subspace's angle below 1e-9 (its error in g then stays below the
-// rounding of P C P / t^2, eps |C| / t^2); otherwise -1 (the eigen path decides). emin, emax:
+// |C Q - Q K| bounds the subspace's angle so that its error in g stays below the rounding of
+// P C P / t^2, eps |C| / t^2 (spanAccurate); otherwise -1 (the eigen path decides). emin, emax:
 // the bounds sigma and lambda (their ratio a lower bound on the condition number).
-// Its rows are known at compile time (M = m, five to kSubspaceExactRows): every product's inner
+// The span's angle theta <= res / (lambda - sigma) (res: its residual) moves g by about theta
+// times g's largest value (1 / lambda on the large set, at most sigma / t^2 on the small one):
+// a span is accurate enough when that stays within the eigen path's own rounding, eps |C| / t^2
+// (|C| <= trace C), and theta <= 1e-9.
+bool spanAccurate(double res, double lambda, double sigma, double t, double trace_c) {
+  const double gap = lambda - sigma;
+  if (!(gap > 0.0)) return false;
+  const double theta = res / gap, t2 = t * t;
+  return theta <= 1e-9 && theta * std::max(1.0 / lambda, sigma / t2) <= std::numeric_limits<double>::epsilon() * trace_c / t2;
+}
+
+// Its rows are known at compile time (M = m, three to kSubspaceExactRows): every product's inner
 // loop runs over a column's M rows, unrolled. With the size known only at run time the loops'
 // set-up costs more than the arithmetic (m = 6: 1.31 against 0.45 us; bench_inverse); above
 // eight rows the path below, in blocks of the kept and failed rows, does less work.
@@ -488,7 +505,7 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
     lambda = 1.0 / trace_kinv;                  // <= the smallest kept eigenvalue
     sigma = std::max(trace_c - trace_k, 0.0);   // about the sum of the others
     if (!(lambda >= t) || !(sigma < t)) return -1;
-    if (std::sqrt(res) <= 1e-9 * (lambda - sigma)) break;
+    if (spanAccurate(std::sqrt(res), lambda, sigma, t, trace_c)) break;
     if (it == 3) return -1;
   }
   for (int j = 0; j < kl; ++j)  // L^-1 into K (X is needed below)
@@ -633,7 +650,7 @@ void solveLowerTransposed(const double* L, const double* r, double* B, int n, in
 //   g(C) = Q1 K1^-1 Q1^T + N1 Mn1^-1 (N1^T C N1) Mn1^-1 N1^T / t^2
 // (the formula above in these bases), taken when every kept eigenvalue is >= t (1 / trace as
 // above), every other one < t (trace(Mn1^-1 N1^T C N1)) and the residual bounds the span's angle
-// below 1e-9; otherwise -1. Its work is in blocks of kl and ks rows, not m x m projections; the
+// as above (spanAccurate); otherwise -1. Its work is in blocks of kl and ks rows, not m x m projections; the
 // small part is N1 (...) N1^T, so its rounding (S's, of size eps |C|) stays in the small directions.
 int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G, double t,
                      double& emin, double& emax, std::uint64_t dropped, double* scratch) {
@@ -726,7 +743,9 @@ int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
     for (int i = 0; i < kl; ++i) Yt[i + fi[j] * kl] = X[i + j * kl];
   solveLower(Lk, rk, Yt, kl, m);
   const double lambda = 1.0 / shortDot(Yt, Yt, kl * m);  // <= the smallest kept eigenvalue
-  if (!(lambda >= t) || !(res <= 1e-9 * (lambda - sigma))) return -1;
+  double trace_c = 0.0;
+  for (int i = 0; i < m; ++i) trace_c += C(i, i);
+  if (!(lambda >= t) || !spanAccurate(res, lambda, sigma, t, trace_c)) return -1;
   // Ut = Ln^-1 N1^T (ks x m): column ki[i] = -Ln^-1 X1(i, :)^T, column fi[j] = Ln^-1 e_j
   double* Ut = U;
   for (int i = 0; i < kl; ++i)
@@ -764,7 +783,7 @@ int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
   return kl;
 }
 
-// The subspace path for 5 <= m <= kSubspaceRows, -1 otherwise (or when it does not apply).
+// The subspace path for 3 <= m <= kSubspaceRows, -1 otherwise (or when it does not apply).
 int dampedSubspaceRows(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
                        RobustInverseWorkspace& ws, double t, double& emin, double& emax, const std::uint64_t* failed) {
   const int m = static_cast<int>(C.rows());
@@ -778,6 +797,8 @@ int dampedSubspaceRows(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Ei
   double* scratch = ws.subspace.data();
   if (m > kSubspaceExactRows) return dampedComplement(C, G, t, emin, emax, dropped, scratch);
   switch (m) {
+    case 3: return dampedSubspace<3>(C, G, t, emin, emax, dropped, scratch);
+    case 4: return dampedSubspace<4>(C, G, t, emin, emax, dropped, scratch);
     case 5: return dampedSubspace<5>(C, G, t, emin, emax, dropped, scratch);
     case 6: return dampedSubspace<6>(C, G, t, emin, emax, dropped, scratch);
     case 7: return dampedSubspace<7>(C, G, t, emin, emax, dropped, scratch);
@@ -794,12 +815,12 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
   const int m = static_cast<int>(C.rows());
   emax = 0.0, emin = std::numeric_limits<double>::infinity();
   if (m <= 2) return dampedEigenSmall(C, G, t, emin, emax);
-  if (m <= kJacobiRows) return dampedEigenJacobi(C, G, t, emin, emax);
-  if (m <= kSubspaceRows) {
+  if (m <= kSubspaceRows) {  // from three rows: a spectrum split far from t takes the subspace path
     const int split = dampedSubspaceRows(C, G, ws, t, emin, emax, failed);
     if (split >= 0) return split;
     emax = 0.0, emin = std::numeric_limits<double>::infinity();
   }
+  if (m <= kJacobiRows) return dampedEigenJacobi(C, G, t, emin, emax);
   int rank = 0;
   if (m <= kTridiagonalEigenRows) {
     // C = Q T Q^T, eigenvalues of T (ascending), no vectors yet
@@ -918,6 +939,55 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
   return rank;
 }
 
+// g(C) for the scaled, symmetric C (m x m; overwritten) into G, unscaled. Rows of C that are
+// bit for bit equal (a duplicated contact) are merged first: with E the m x mr indicator of the
+// groups (p_a rows each), C = E Cr E^T and g(C) = E P^-1/2 g(P^1/2 Cr P^1/2) P^-1/2 E^T exactly
+// (the m - mr differences of equal rows are exact zero eigenvalues, and f(0) = 0), so the
+// eigen-solver sees mr rows only. failed: C's failed pivots (priority order). Returns the rank;
+// emin, emax: the extreme eigenvalues (or bounds; emin 0 when rows were merged).
+int dampedMerged(Eigen::Ref<Eigen::MatrixXd> C, Eigen::Ref<Eigen::MatrixXd> G, RobustInverseWorkspace& ws,
+                 double t, const std::uint64_t* failed, double& emin, double& emax) {
+  const int m = static_cast<int>(C.rows());
+  auto group = ws.group.head(m);
+  auto first = ws.first.head(m);
+  auto count = ws.count.head(m);
+  int mr = 0;
+  for (int i = 0; i < m; ++i) {
+    int a = 0;
+    for (; a < mr; ++a) {
+      const int j = first(a);
+      const double *ci = C.col(i).data(), *cj = C.col(j).data();
+      if (ci[i] != cj[j]) continue;
+      int k = 0;
+      while (k < m && ci[k] == cj[k]) ++k;
+      if (k == m) break;
+    }
+    if (a == mr) {
+      first(mr) = i;
+      count(mr) = 0.0;
+      ++mr;
+    }
+    group(i) = a;
+    count(a) += 1.0;
+  }
+  emin = 0.0, emax = 0.0;
+  if (mr == m) return dampedEigen(C, G, ws, t, emin, emax, failed);
+  // Cr' = P^1/2 Cr P^1/2 in place in C (row a of Cr' reads row first(a) >= a of C)
+  for (int b = 0; b < mr; ++b)
+    for (int a = 0; a < mr; ++a) C(a, b) = std::sqrt(count(a) * count(b)) * C(first(a), first(b));
+  auto Cr = C.topLeftCorner(mr, mr);
+  auto Gr = G.topLeftCorner(mr, mr);
+  // the merged matrix is often regular: the exact inverse when it is the damped one
+  const int rank = exactInverse(Cr, Gr, ws, t) ? mr : dampedEigen(Cr, Gr, ws, t, emin, emax);
+  emin = 0.0;  // the merged differences
+  Cr = Gr;
+  auto w = ws.tmp.head(m);
+  for (int i = 0; i < m; ++i) w(i) = 1.0 / std::sqrt(count(group(i)));
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) G(i, j) = w(i) * w(j) * Cr(group(i), group(j));
+  return rank;
+}
+
 }  // namespace
 
 void symmetricEigen(Eigen::Ref<Eigen::MatrixXd> A, Eigen::Ref<Eigen::VectorXd> eig,
@@ -1015,59 +1085,65 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
     }
   }
 
-  // Damped inverse: g(C) = V f(diag(e)) V^T, f(e) = 1 / e (e >= t), e / t^2 (e < t).
-  // Rows of C that are bit for bit equal (a duplicated contact) are merged first: with E the
-  // m x mr indicator of the groups (p_a rows each), C = E Cr E^T and g(C) = E P^-1/2
-  // g(P^1/2 Cr P^1/2) P^-1/2 E^T exactly (the m - mr differences of equal rows are exact
-  // zero eigenvalues, and f(0) = 0), so the eigen-solver sees mr rows only.
+  // Damped inverse: g(C) = V f(diag(e)) V^T, f(e) = 1 / e (e >= t), e / t^2 (e < t), block by
+  // block: rows with no nonzero entry of C between them (contacts on branches of a fixed-base
+  // tree that share no joint: exact zeros of A^-1) form independent blocks, g of a block
+  // diagonal matrix is the block diagonal of the blocks' g, and a block with no failed pivot
+  // whose eigenvalues are all >= t takes its exact inverse.
   const double t = tol;
-  auto group = ws.group.head(m);
-  auto first = ws.first.head(m);
-  auto count = ws.count.head(m);
-  int mr = 0;
-  for (int i = 0; i < m; ++i) {
-    int a = 0;
-    for (; a < mr; ++a) {
-      const int j = first(a);
-      const double *ci = C.col(i).data(), *cj = C.col(j).data();
-      if (ci[i] != cj[j]) continue;
-      int k = 0;
-      while (k < m && ci[k] == cj[k]) ++k;
-      if (k == m) break;
+  auto block = ws.block.head(m);
+  auto order = ws.order.head(m);
+  int blocks = 0;
+  block.setConstant(-1);
+  for (int i = 0; i < m; ++i) {  // components of C's pattern (breadth first, `order` the queue)
+    if (block(i) >= 0) continue;
+    int head = 0, end = 0;
+    block(i) = blocks;
+    order(end++) = i;
+    while (head < end) {
+      const int k = order(head++);
+      for (int j = 0; j < m; ++j)
+        if (block(j) < 0 && C(j, k) != 0.0) block(j) = blocks, order(end++) = j;
     }
-    if (a == mr) {
-      first(mr) = i;
-      count(mr) = 0.0;
-      ++mr;
-    }
-    group(i) = a;
-    count(a) += 1.0;
+    ++blocks;
   }
-  double emin = 0.0, emax = 0.0;
+  for (int b = 0, end = 0; b < blocks && blocks > 1; ++b)  // the rows block by block, each in priority order
+    for (int i = 0; i < m; ++i)
+      if (block(i) == b) order(end++) = i;
+  double emin = std::numeric_limits<double>::infinity(), emax = 0.0;
   int rank = 0;
-  if (mr == m) {
-    rank = dampedEigen(C, Minv, ws, t, emin, emax, &r.dropped);  // the same C, the same pivots
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < m; ++i) Minv(i, j) *= s(i) * s(j);
+  if (blocks == 1) {
+    rank = dampedMerged(C, Minv, ws, t, &r.dropped, emin, emax);  // the same C, the same pivots
   } else {
-    // Cr' = P^1/2 Cr P^1/2 in place in C (row a of Cr' reads row first(a) >= a of C)
-    for (int b = 0; b < mr; ++b)
-      for (int a = 0; a < mr; ++a) C(a, b) = std::sqrt(count(a) * count(b)) * C(ws.first(a), ws.first(b));
-    auto Cr = ws.C.topLeftCorner(mr, mr);
-    auto Gr = Minv.topLeftCorner(mr, mr);
-    // the merged matrix is often regular: the exact inverse when it is the damped one
-    if (!exactInverse(Cr, Gr, ws, t)) {
-      rank = dampedEigen(Cr, Gr, ws, t, emin, emax);
-    } else {
-      rank = mr;
+    Minv.setZero();
+    for (int first = 0; first < m;) {
+      int mb = 1;
+      while (first + mb < m && block(order(first + mb)) == block(order(first))) ++mb;
+      const auto rows = order.segment(first, mb);
+      auto Cb = ws.Cb.topLeftCorner(mb, mb);
+      auto Gb = ws.Gb.topLeftCorner(mb, mb);
+      std::uint64_t failed = 0;
+      double trace = 0.0;
+      for (int j = 0; j < mb; ++j) {
+        for (int i = 0; i < mb; ++i) Cb(i, j) = C(rows(i), rows(j));
+        if (((r.dropped >> (rows(j) & 63)) & 1) && j < 64) failed |= std::uint64_t(1) << j;
+        trace += Cb(j, j);
+      }
+      double lo = 0.0, hi = 0.0, trace_inv = 0.0;
+      const bool bits = m <= 64;  // r.dropped names rows up to 64
+      if ((!bits || failed == 0) && exactInverse(Cb, Gb, ws, t, &trace_inv)) {
+        rank += mb, lo = 1.0 / trace_inv, hi = trace;  // bounds: lambda_min >= 1 / trace(C^-1)
+      } else {
+        rank += dampedMerged(Cb, Gb, ws, t, bits ? &failed : nullptr, lo, hi);
+      }
+      emin = std::min(emin, lo), emax = std::max(emax, hi);
+      for (int j = 0; j < mb; ++j)
+        for (int i = 0; i < mb; ++i) Minv(rows(i), rows(j)) = Gb(i, j);
+      first += mb;
     }
-    emin = 0.0;  // the merged differences
-    Cr = Gr;
-    auto w = ws.tmp.head(m);
-    for (int i = 0; i < m; ++i) w(i) = s(i) / std::sqrt(count(group(i)));
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < m; ++i) Minv(i, j) = w(i) * w(j) * Cr(group(i), group(j));
   }
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < m; ++i) Minv(i, j) *= s(i) * s(j);
   r.rank = rank;
   r.condition = emin > 0 ? emax / emin : std::numeric_limits<double>::infinity();
   r.regularized = rank < m;

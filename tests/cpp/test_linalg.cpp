@@ -3,12 +3,13 @@
 // random matrices with clustered eigenvalues, exactly duplicated rows, eigenvalues on both
 // sides of (and very close to) the tolerance, of 1-48 rows, each of its paths (few small or
 // few large eigenvalues, about as many of each: the full decomposition of the tridiagonal,
-// rows copied exactly: merged first). Prints one line per family and "OK" when every case is within
+// rows copied exactly: merged first; independent blocks, split first). Prints one line per family and "OK" when every case is within
 // the bound; and that none of its paths allocates once the workspace is sized (every heap
 // allocation of the process counted). Driven by tests/test_linalg.py.
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -120,7 +121,7 @@ int main() {
     double worst[4] = {0, 0, 0, 0};
   };
   Family fam[] = {{"clusters", 0}, {"duplicated rows", 0}, {"straddling t", 0}, {"few large", 0}, {"few small", 0},
-                  {"small cluster", 0}, {"identical rows", 0}};
+                  {"small cluster", 0}, {"identical rows", 0}, {"independent blocks", 0}};
   for (int m = 1; m <= 48; ++m) {
     for (int rep = 0; rep < 3; ++rep) {
       VectorXd e(m);
@@ -166,6 +167,36 @@ int main() {
         for (int i = 0; i < m; ++i) D(i, j) = B(pick(i), pick(j));
       check(D, t, fam[6].name, fam[6].worst);
       ++fam[6].cases;
+      // (7) independent blocks (contacts on branches of a fixed-base tree that share no joint):
+      // exact zeros between them, their rows interleaved; each block nearly duplicated rows
+      // (copies 1e-6 away), half its eigenvalues 0, or regular
+      const int nb = 1 + (m + rep) % 4;
+      MatrixXd Bd = MatrixXd::Zero(m, m);
+      for (int b = 0, at = 0; b < nb; ++b) {
+        const int mb = (m * (b + 1)) / nb - (m * b) / nb;
+        if (mb == 0) continue;
+        MatrixXd K;
+        if ((b + rep) % 3 == 0) {
+          MatrixXd Jb(mb, mb + 2);
+          for (int i = 0; i < Jb.size(); ++i) Jb.data()[i] = n(gen);
+          for (int i = (mb + 1) / 2; i < mb; ++i)
+            for (int j = 0; j < Jb.cols(); ++j) Jb(i, j) = Jb(i - (mb + 1) / 2, j) + 1e-6 * n(gen);
+          K = Jb * Jb.transpose();
+        } else {
+          VectorXd eb = VectorXd::LinSpaced(mb, 0.1, 1.0 + rep);
+          if ((b + rep) % 3 == 1) eb.head(mb / 2).setZero();
+          K = fromSpectrum(eb);
+        }
+        Bd.block(at, at, mb, mb) = 0.5 * (K + K.transpose());
+        at += mb;
+      }
+      std::vector<int> perm(m);
+      for (int i = 0; i < m; ++i) perm[i] = i;
+      std::shuffle(perm.begin(), perm.end(), gen);
+      for (int j = 0; j < m; ++j)
+        for (int i = 0; i < m; ++i) D(i, j) = Bd(perm[i], perm[j]);
+      check(D, t, fam[7].name, fam[7].worst);
+      ++fam[7].cases;
     }
   }
   // continuity through the merge: a copied row moved by eps (general path) against eps = 0
@@ -204,7 +235,7 @@ int main() {
   // exact inverse, few small, few large, balanced, rows merged (to the exact inverse and to
   // the eigen-solver), one or two rows (closed form), three or four (Jacobi in local
   // storage), up to eight split far from t (the subspace path), 9-24 split far from t (the
-  // complement path), Jacobi above 48 rows, DropRows
+  // complement path), independent blocks, Jacobi above 48 rows, DropRows
   {
     struct Case {
       MatrixXd M;
@@ -244,6 +275,10 @@ int main() {
     VectorXd e16(16);
     e16 << 1e-12, 2e-12, 3e-12, 5e-12, 8e-12, VectorXd::LinSpaced(11, 0.2, 1.0);
     cases.push_back({fromSpectrum(e16), RankStrategy::Damped});  // 16 rows, split far from t: the complement path
+    MatrixXd Bk = MatrixXd::Zero(10, 10);  // two independent blocks, one degenerate: split first
+    Bk.topLeftCorner(6, 6) = fromSpectrum(e6);
+    Bk.bottomRightCorner(4, 4) = fromSpectrum(e4);
+    cases.push_back({Bk, RankStrategy::Damped});
     VectorXd e60 = VectorXd::LinSpaced(60, 0.0, 1.0);
     cases.push_back({fromSpectrum(e60), RankStrategy::Damped});  // Jacobi
     RobustInverseWorkspace ws(64);

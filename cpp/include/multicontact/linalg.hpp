@@ -18,23 +18,26 @@
 //    continuous at e = t, zero for e = 0, so a singular direction gets no force. The exact
 //    inverse is used only where it equals this function: when trace(C^-1) <= 1 / t, which
 //    guarantees every eigenvalue >= t; otherwise the eigenvalues decide. Lambda_ii never
-//    exceeds max_i. Rows of C that are bit for bit equal (a contact duplicated: same link,
+//    exceeds max_i. Rows with no nonzero entry of C between them (contacts on branches of a
+//    fixed-base tree that share no joint) form independent blocks, damped one by one (g of
+//    a block-diagonal matrix is the blocks' g). Rows of C that are bit for bit equal (a contact duplicated: same link,
 //    point and normal) are merged first, exactly: the differences of equal rows are exact
 //    zero eigenvalues (f(0) = 0), so g(C) = E P^-1/2 g(P^1/2 Cr P^1/2) P^-1/2 E^T with Cr
 //    the distinct rows, E their indicator and P the copies per row; the merged matrix is
-//    often regular (then its exact inverse). Rows that are only nearly equal take the eigen
-//    path; the two agree to rounding as the rows meet (tests/test_linalg.py). One or two
+//    often regular (then its exact inverse). Rows that are only nearly equal are not merged
+//    (the subspace or eigen path below); the two agree to rounding as the rows meet (tests/test_linalg.py). One or two
 //    rows: the eigen-decomposition in closed form (one Jacobi rotation); three or four:
-//    cyclic Jacobi in local storage (cheaper than the set-up below at that size). Five to
+//    cyclic Jacobi in local storage (cheaper than the set-up below at that size). Three to
 //    24 rows whose spectrum splits far from t (rows nearly equal to others): from the rows
 //    that pass the Cholesky in priority order, g(C) = Q K^-1 Q^T + P C P / t^2 with Q an
 //    orthonormal basis of the large set's span, K = Q^T C Q, P = I - Q Q^T (the second
-//    formula below with any basis of that span); five to eight rows (sizes compiled in) by
+//    formula below with any basis of that span); three to eight rows (sizes compiled in) by
 //    orthogonal iteration Q <- orth(C Q), 9-24 rows in blocks of the kept rows K and the
 //    failed ones F: span [I; X^T] with X = A^-1 B (A = C_KK, B = C_KF) refined by one Newton
 //    step, its complement [-X; I] and the Schur complement of A; taken only when the kept
 //    eigenvalues are provably >= t, the others < t and the span's residual bounds its angle
-//    below 1e-9; otherwise, and above 24 rows, the eigen path. Up to 48 rows
+//    so that g moves less than the eigen path's own rounding (eps |C| / t^2); otherwise,
+//    and above 24 rows, the eigen path. Up to 48 rows
 //    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
 //    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
 //    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
@@ -106,6 +109,8 @@ struct RobustInverseWorkspace {
   Eigen::MatrixXd W;  // m x k: C times the selected eigenvectors
   Eigen::VectorXd subspace;  // the subspace paths' arrays (up to 24 rows)
   Eigen::VectorXi group, first;  // identical rows merged: row i's group, a group's first row
+  Eigen::VectorXi block, order;  // independent blocks of C: row i's block, the rows block by block
+  Eigen::MatrixXd Cb, Gb;        // one block's C and g(C)
   Eigen::VectorXd count;         // rows per group
 };
 
