@@ -31,6 +31,7 @@ void RobustInverseWorkspace::resize(int n) {
   block.setZero(n);
   order.setZero(n);
   Cb.setZero(n, n);
+  sb.setZero(n);
   Gb.setZero(n, n);
 }
 
@@ -939,14 +940,14 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
   return rank;
 }
 
-// g(C) for the scaled, symmetric C (m x m; overwritten) into G, unscaled. Rows of C that are
+// S g(C) S for the scaled, symmetric C (m x m; overwritten) into G, S = diag(scale). Rows of C that are
 // bit for bit equal (a duplicated contact) are merged first: with E the m x mr indicator of the
 // groups (p_a rows each), C = E Cr E^T and g(C) = E P^-1/2 g(P^1/2 Cr P^1/2) P^-1/2 E^T exactly
 // (the m - mr differences of equal rows are exact zero eigenvalues, and f(0) = 0), so the
 // eigen-solver sees mr rows only. failed: C's failed pivots (priority order). Returns the rank;
 // emin, emax: the extreme eigenvalues (or bounds; emin 0 when rows were merged).
 int dampedMerged(Eigen::Ref<Eigen::MatrixXd> C, Eigen::Ref<Eigen::MatrixXd> G, RobustInverseWorkspace& ws,
-                 double t, const std::uint64_t* failed, double& emin, double& emax) {
+                 double t, const std::uint64_t* failed, const double* scale, double& emin, double& emax) {
   const int m = static_cast<int>(C.rows());
   auto group = ws.group.head(m);
   auto first = ws.first.head(m);
@@ -971,7 +972,12 @@ int dampedMerged(Eigen::Ref<Eigen::MatrixXd> C, Eigen::Ref<Eigen::MatrixXd> G, R
     count(a) += 1.0;
   }
   emin = 0.0, emax = 0.0;
-  if (mr == m) return dampedEigen(C, G, ws, t, emin, emax, failed);
+  if (mr == m) {
+    const int rank = dampedEigen(C, G, ws, t, emin, emax, failed);
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) G(i, j) *= scale[i] * scale[j];
+    return rank;
+  }
   // Cr' = P^1/2 Cr P^1/2 in place in C (row a of Cr' reads row first(a) >= a of C)
   for (int b = 0; b < mr; ++b)
     for (int a = 0; a < mr; ++a) C(a, b) = std::sqrt(count(a) * count(b)) * C(first(a), first(b));
@@ -981,10 +987,16 @@ int dampedMerged(Eigen::Ref<Eigen::MatrixXd> C, Eigen::Ref<Eigen::MatrixXd> G, R
   const int rank = exactInverse(Cr, Gr, ws, t) ? mr : dampedEigen(Cr, Gr, ws, t, emin, emax);
   emin = 0.0;  // the merged differences
   Cr = Gr;
-  auto w = ws.tmp.head(m);
-  for (int i = 0; i < m; ++i) w(i) = 1.0 / std::sqrt(count(group(i)));
-  for (int j = 0; j < m; ++j)
-    for (int i = 0; i < m; ++i) G(i, j) = w(i) * w(j) * Cr(group(i), group(j));
+  double* w = ws.tmp.data();
+  const int* grp = group.data();
+  for (int i = 0; i < m; ++i) w[i] = scale[i] / std::sqrt(count(grp[i]));
+  const Eigen::Index lg = G.outerStride(), lc = C.outerStride();
+  for (int j = 0; j < m; ++j) {  // plain loops: the matrix is as large as m x m here, Cr mr x mr
+    double* g = G.data() + j * lg;
+    const double* cr = C.data() + grp[j] * lc;
+    const double wj = w[j];
+    for (int i = 0; i < m; ++i) g[i] = w[i] * wj * cr[grp[i]];
+  }
   return rank;
 }
 
@@ -1094,16 +1106,26 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   auto block = ws.block.head(m);
   auto order = ws.order.head(m);
   int blocks = 0;
-  block.setConstant(-1);
-  for (int i = 0; i < m; ++i) {  // components of C's pattern (breadth first, `order` the queue)
-    if (block(i) >= 0) continue;
+  // components of C's pattern, breadth first (`order` the queue), scanning only the rows not yet
+  // reached (`left`, in ws.first until the merge uses it): O(m^2) once, not per row reached
+  auto left = ws.first.head(m);
+  int n_left = m;
+  for (int i = 0; i < m; ++i) left(i) = i;
+  while (n_left > 0) {
     int head = 0, end = 0;
-    block(i) = blocks;
-    order(end++) = i;
+    order(end++) = left(--n_left);
+    block(order(0)) = blocks;
     while (head < end) {
       const int k = order(head++);
-      for (int j = 0; j < m; ++j)
-        if (block(j) < 0 && C(j, k) != 0.0) block(j) = blocks, order(end++) = j;
+      for (int a = 0; a < n_left;) {
+        const int j = left(a);
+        if (C(j, k) != 0.0) {
+          block(j) = blocks, order(end++) = j;
+          left(a) = left(--n_left);
+        } else {
+          ++a;
+        }
+      }
     }
     ++blocks;
   }
@@ -1113,7 +1135,7 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   double emin = std::numeric_limits<double>::infinity(), emax = 0.0;
   int rank = 0;
   if (blocks == 1) {
-    rank = dampedMerged(C, Minv, ws, t, &r.dropped, emin, emax);  // the same C, the same pivots
+    rank = dampedMerged(C, Minv, ws, t, &r.dropped, s.data(), emin, emax);  // the same C, the same pivots
   } else {
     Minv.setZero();
     for (int first = 0; first < m;) {
@@ -1122,10 +1144,12 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
       const auto rows = order.segment(first, mb);
       auto Cb = ws.Cb.topLeftCorner(mb, mb);
       auto Gb = ws.Gb.topLeftCorner(mb, mb);
+      auto sb = ws.sb.head(mb);
       std::uint64_t failed = 0;
       double trace = 0.0;
       for (int j = 0; j < mb; ++j) {
         for (int i = 0; i < mb; ++i) Cb(i, j) = C(rows(i), rows(j));
+        sb(j) = s(rows(j));
         if (((r.dropped >> (rows(j) & 63)) & 1) && j < 64) failed |= std::uint64_t(1) << j;
         trace += Cb(j, j);
       }
@@ -1133,8 +1157,10 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
       const bool bits = m <= 64;  // r.dropped names rows up to 64
       if ((!bits || failed == 0) && exactInverse(Cb, Gb, ws, t, &trace_inv)) {
         rank += mb, lo = 1.0 / trace_inv, hi = trace;  // bounds: lambda_min >= 1 / trace(C^-1)
+        for (int j = 0; j < mb; ++j)
+          for (int i = 0; i < mb; ++i) Gb(i, j) *= sb(i) * sb(j);
       } else {
-        rank += dampedMerged(Cb, Gb, ws, t, bits ? &failed : nullptr, lo, hi);
+        rank += dampedMerged(Cb, Gb, ws, t, bits ? &failed : nullptr, sb.data(), lo, hi);
       }
       emin = std::min(emin, lo), emax = std::max(emax, hi);
       for (int j = 0; j < mb; ++j)
@@ -1142,8 +1168,6 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
       first += mb;
     }
   }
-  for (int j = 0; j < m; ++j)
-    for (int i = 0; i < m; ++i) Minv(i, j) *= s(i) * s(j);
   r.rank = rank;
   r.condition = emin > 0 ? emax / emin : std::numeric_limits<double>::infinity();
   r.regularized = rank < m;

@@ -111,6 +111,7 @@ struct RobustInverseWorkspace {
   Eigen::VectorXi group, first;  // identical rows merged: row i's group, a group's first row
   Eigen::VectorXi block, order;  // independent blocks of C: row i's block, the rows block by block
   Eigen::MatrixXd Cb, Gb;        // one block's C and g(C)
+  Eigen::VectorXd sb;            // its rows' scaling
   Eigen::VectorXd count;         // rows per group
 };
 
