@@ -233,8 +233,8 @@ int main() {
   std::printf("continuity through the merge: worst |g(eps) - g(0)| / bound %.1e\n", worst_cont);
   // no heap allocation on any path, the workspace sized once (as the controller does): the
   // exact inverse, few small, few large, balanced, rows merged (to the exact inverse and to
-  // the eigen-solver), one or two rows (closed form), three or four (Jacobi in local
-  // storage), up to eight split far from t (the subspace path), 9-24 split far from t (the
+  // the eigen-solver), one or two rows (closed form), three or four straddling t (Jacobi in
+  // local storage), three to eight split far from t (the subspace path), 9-24 split far from t (the
   // complement path), independent blocks, Jacobi above 48 rows, DropRows
   {
     struct Case {
@@ -267,8 +267,11 @@ int main() {
     VectorXd e3(3), e4(4);
     e3 << 0.0, 0.4, 0.9;
     e4 << 1e-9, 0.2, 0.6, 1.3;
-    cases.push_back({fromSpectrum(e3), RankStrategy::Damped});  // 3 rows: Jacobi in local storage
+    cases.push_back({fromSpectrum(e3), RankStrategy::Damped});  // 3 rows, split far from t: the subspace path
     cases.push_back({fromSpectrum(e4), RankStrategy::Damped});  // 4 rows: the same
+    VectorXd e4j(4);
+    e4j << 0.9 * t, 1.1 * t, 0.6, 1.3;
+    cases.push_back({fromSpectrum(e4j), RankStrategy::Damped});  // 4 rows straddling t: Jacobi in local storage
     VectorXd e6(6);
     e6 << 1e-12, 2e-12, 0.3, 0.5, 0.8, 1.2;
     cases.push_back({fromSpectrum(e6), RankStrategy::Damped});  // 6 rows, split far from t: the subspace path

@@ -84,8 +84,9 @@ struct RankReport {
   std::uint64_t dropped = 0;///< bit k set: row k was dropped (DropRows) or is degenerate
 };
 // condition: exact (eigenvalues) whenever the eigen-decomposition ran (near or at a
-// singularity); on the subspace path a lower bound (1 / trace(K^-1)) / trace(P C P);
-// otherwise trace(C) trace(C^-1), a cheap upper bound.
+// singularity); on the subspace paths a lower bound (1 / trace(K^-1)) / trace(P C P);
+// otherwise trace(C) trace(C^-1), a cheap upper bound; with independent blocks, the largest
+// of the blocks' largest eigenvalues (or bounds) over the smallest of their smallest.
 
 /// Rows up to which the damped inverse uses the tridiagonal eigen-solver below.
 constexpr int kTridiagonalEigenRows = 48;
