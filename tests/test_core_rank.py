@@ -234,3 +234,35 @@ def test_max_effective_inertia_bounds_joint_rows_and_only_them(robot):
     assert flagged and val <= point / 2
     with pytest.raises(ValueError, match="max_effective_inertia"):
         mc.Controller(robot, max_effective_inertia=-1.0)
+
+
+def test_contacts_on_branches_that_share_no_joint_are_damped_block_by_block():
+    """On a fixed-base tree, contact rows on branches that share no joint have exact zeros between
+    them in Lambda_c^-1 (the tree's solves touch only a row's own branch), which is what lets the
+    damped inverse run block by block (linalg.hpp); with half the rows nearly degenerate (copies
+    1 um away: not merged) Lambda_c is the damped inverse of the whole matrix (numpy: scaled as the
+    header says, eigh, 1 / e above the tolerance and e / t^2 below)."""
+    robot = mc.load_robot("humanoid31")
+    ctrl = mc.Controller(robot)
+    contacts = [("lf", "left_foot", [0.02, 0, -0.1], [0, 0, -1.0]), ("rf", "right_foot", [0.02, 0, -0.1], [0, 0, -1.0]),
+                ("lh", "left_hand", [0, 0, -0.06], [1.0, 0, 0]), ("rh", "right_hand", [0, 0, -0.06], [0, -1.0, 0])]
+    for name, link, p, n in contacts:  # rows in this order: lf, lf copy, rf, rf copy, lh, lh copy, rh, rh copy
+        ctrl.add_point_contact(name, link, p, n)
+        ctrl.add_point_contact(name + "_copy", link, np.array(p) + 1e-6, n)
+    rng = np.random.default_rng(3)
+    t, max_mass, eps = 1e-4, 1e4, np.finfo(float).eps  # the default RankOptions
+    for _ in range(5):
+        q, v = rng.normal(0, 0.3, robot.nq), rng.normal(0, 0.5, robot.nv)
+        status = ctrl.compute_torques(q, v, rng.normal(0, 1, 8), rng.normal(5, 1, 8))
+        assert status & mc.Status.CONTACT_RANK_DEFICIENT
+        M = ctrl.Lambda_c_inv
+        assert np.all(M[0:2, 2:] == 0.0) and np.all(M[2:4, 4:] == 0.0)  # each foot its own block
+        assert np.all(M[4:6, 6:8] != 0.0)  # the hands share the torso: one block
+        s = 1.0 / np.sqrt(np.maximum(np.diag(M), 1.0 / (t * max_mass)))
+        C = s[:, None] * M * s[None, :]
+        e, V = np.linalg.eigh(0.5 * (C + C.T))
+        f = np.where(e >= t, 1.0 / np.where(e >= t, e, 1.0), np.maximum(e, 0.0) / t**2)
+        G_ref = (V * f) @ V.T
+        G = ctrl.Lambda_c / (s[:, None] * s[None, :])
+        bound = 1e-10 * np.abs(G_ref).max() + 64 * eps * np.linalg.norm(C) / t**2
+        assert np.abs(G - G_ref).max() <= bound, (np.abs(G - G_ref).max(), bound)
