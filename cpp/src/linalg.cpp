@@ -651,8 +651,9 @@ void solveLowerTransposed(const double* L, const double* r, double* B, int n, in
 //   g(C) = Q1 K1^-1 Q1^T + N1 Mn1^-1 (N1^T C N1) Mn1^-1 N1^T / t^2
 // (the formula above in these bases), taken when every kept eigenvalue is >= t (1 / trace as
 // above), every other one < t (trace(Mn1^-1 N1^T C N1)) and the residual bounds the span's angle
-// as above (spanAccurate); otherwise -1. Its work is in blocks of kl and ks rows, not m x m projections; the
+// as above (spanAccurate), and its bases are well conditioned (below); otherwise -1. Its work is in blocks of kl and ks rows, not m x m projections; the
 // small part is N1 (...) N1^T, so its rounding (S's, of size eps |C|) stays in the small directions.
+constexpr double kMaxBasisCondition2 = 8.0;  // rounding grown at most ~64x: the accuracy test's 64 eps
 int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G, double t,
                      double& emin, double& emax, std::uint64_t dropped, double* scratch) {
   const int m = static_cast<int>(C.rows());
@@ -684,6 +685,17 @@ int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
   double* Ln = T2;
   multiplyTN(Ln, X, X, kl, ks, ks, 1.0, false);
   for (int i = 0; i < ks; ++i) Ln[i + i * ks] += 1.0;
+  // The bases [I; X^T] and [-X; I] are not orthonormal: K1 below is formed in the first, whose
+  // condition number squared, 1 + |X|^2, is at most Mn's largest row sum; rounding grows by about
+  // its square. A failed row nearly equal to one kept row gives X near a selection, Mn near 2 I;
+  // nearly parallel kept rows (A ill-conditioned) give a large X: then the eigen path.
+  double mn_norm = 0.0;
+  for (int i = 0; i < ks; ++i) {
+    double row = 0.0;
+    for (int j = 0; j < ks; ++j) row += std::abs(Ln[i + j * ks]);
+    mn_norm = std::max(mn_norm, row);
+  }
+  if (!(mn_norm <= kMaxBasisCondition2)) return -1;
   if (!choleskyInPlace(Ln, rn, ks)) return -1;
   for (int i = 0; i < ks * ks; ++i) Z[i] = S[i];
   solveLower(Ln, rn, Z, ks, ks);
