@@ -60,7 +60,7 @@ int failures = 0;
 void check(const MatrixXd& M, double tol, const char* what, double* worst) {
   const int m = M.rows();
   VectorXd ref = M.diagonal(), max_size = VectorXd::Constant(m, 1e4);
-  RobustInverseWorkspace ws(48);
+  RobustInverseWorkspace ws(std::max(48, m));
   MatrixXd Minv(m, m);
   const RankReport r = robustInverse(M, Minv, ws, RankStrategy::Damped, tol, ref, max_size);
   double cond;
@@ -217,6 +217,31 @@ int main() {
     double worst9[4] = {0, 0, 0, 0};
     check(0.5 * (M9 + M9.transpose()), t, "ill-conditioned kept rows", worst9);
     std::printf("ill-conditioned kept rows: |error| / bound %.1e\n", worst9[0]);
+  }
+  // more than 64 rows (the failed-pivot mask names rows up to 64: the blocks then go without it):
+  // five independent blocks of 14 rows, their rows interleaved, three with nearly duplicated rows
+  {
+    MatrixXd Bd = MatrixXd::Zero(70, 70);
+    for (int b = 0; b < 5; ++b) {
+      MatrixXd K;
+      if (b % 2 == 0) {
+        MatrixXd J(14, 16);
+        for (int i = 0; i < J.size(); ++i) J.data()[i] = n(gen);
+        for (int i = 9; i < 14; ++i) J.row(i) = J.row(i - 9) + 1e-6 * J.row(i - 4);
+        K = J * J.transpose();
+      } else {
+        K = fromSpectrum(VectorXd::LinSpaced(14, 0.1, 1.0));
+      }
+      Bd.block(14 * b, 14 * b, 14, 14) = 0.5 * (K + K.transpose());
+    }
+    std::vector<int> perm(70);
+    for (int i = 0; i < 70; ++i) perm[i] = (i * 37) % 70;  // 37 and 70 coprime: a permutation
+    MatrixXd D70(70, 70);
+    for (int j = 0; j < 70; ++j)
+      for (int i = 0; i < 70; ++i) D70(i, j) = Bd(perm[i], perm[j]);
+    double worst70[4] = {0, 0, 0, 0};
+    check(D70, t, "70 rows in five blocks", worst70);
+    std::printf("70 rows in five blocks: |error| / bound %.1e\n", worst70[0]);
   }
   // continuity through the merge: a copied row moved by eps (general path) against eps = 0
   // (merged): |g(eps) - g(0)| <= |C(eps) - C(0)| / t^2 (f's slope is at most 1 / t^2) + rounding
