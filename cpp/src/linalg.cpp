@@ -552,7 +552,9 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
 
 // Dense helpers on compact column-major blocks (leading dimension = rows) for the path below,
 // written as column updates (contiguous, independent lanes) or short dots with four chains: at
-// a few rows the adds' latency, not their count, bounds the work.
+// a few rows the adds' latency, not their count, bounds the work. Output and inputs never overlap
+// (__restrict: without it every column update reloads and rechecks; the 12-row case 4.3 -> 3.6 us
+// with the lower-half G below, a microbenchmark of this path alone).
 inline double shortDot(const double* a, const double* b, int n) {
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
   int i = 0;
@@ -567,7 +569,8 @@ inline double shortDot(const double* a, const double* b, int n) {
 }
 
 // O (m x n) = (accumulate ? O : 0) + alpha A B, A m x k, B k x n.
-void multiplyNN(double* O, const double* A, const double* B, int m, int k, int n, double alpha, bool accumulate) {
+void multiplyNN(double* __restrict O, const double* __restrict A, const double* __restrict B, int m, int k, int n,
+                double alpha, bool accumulate) {
   for (int j = 0; j < n; ++j) {
     double* o = O + j * m;
     if (!accumulate)
@@ -581,7 +584,8 @@ void multiplyNN(double* O, const double* A, const double* B, int m, int k, int n
 }
 
 // O (k x n) = (accumulate ? O : 0) + alpha A^T B, A m x k, B m x n.
-void multiplyTN(double* O, const double* A, const double* B, int m, int k, int n, double alpha, bool accumulate) {
+void multiplyTN(double* __restrict O, const double* __restrict A, const double* __restrict B, int m, int k, int n,
+                double alpha, bool accumulate) {
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < k; ++i) {
       const double v = alpha * shortDot(A + i * m, B + j * m, m);
@@ -617,7 +621,7 @@ bool choleskyInPlace(double* S, double* r, int n) {
 
 // B (n x k) <- L^-1 B (forward substitution as column updates); r: L's reciprocal pivots. Each
 // step p runs over all k columns (independent chains: a substitution is a chain of n steps).
-void solveLower(const double* L, const double* r, double* B, int n, int k) {
+void solveLower(const double* __restrict L, const double* __restrict r, double* __restrict B, int n, int k) {
   for (int p = 0; p < n; ++p) {
     const double* l = L + p * n;
     for (int j = 0; j < k; ++j) {
@@ -629,7 +633,8 @@ void solveLower(const double* L, const double* r, double* B, int n, int k) {
 }
 
 // B (n x k) <- L^-T B (back substitution: dots with L's columns), all columns per step.
-void solveLowerTransposed(const double* L, const double* r, double* B, int n, int k) {
+void solveLowerTransposed(const double* __restrict L, const double* __restrict r, double* __restrict B, int n,
+                          int k) {
   for (int p = n - 1; p >= 0; --p) {
     const double* l = L + p * n + p + 1;
     for (int j = 0; j < k; ++j) {
@@ -703,19 +708,15 @@ int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
   double trace_z = 0.0;  // the small eigenvalues' sum to first order (sigma below): no split, no path
   for (int i = 0; i < ks; ++i) trace_z += Z[i + i * ks];
   if (!(trace_z < t)) return -1;
-  // the Newton step: dX = A^-1 X Z (in T1); the residual's bound |dX| |Z|
-  double* dX = T1;
+  // the Newton step: dX = A^-1 X Z = La^-T P, P = La^-1 X Z (kept in Y); the residual's bound
+  // |dX| |Z|; S1 = N1^T C N1 = S + Z^T X^T A^-1 X Z = S + P^T P
+  double *dX = T1, *P = Y;
   multiplyNN(dX, X, Z, kl, ks, ks, 1.0, false);
   solveLower(La, ra, dX, kl, ks);
+  for (int i = 0; i < kl * ks; ++i) P[i] = dX[i];
   solveLowerTransposed(La, ra, dX, kl, ks);
   const double res = std::sqrt(shortDot(dX, dX, kl * ks) * shortDot(Z, Z, ks * ks));
-  // S1 = N1^T C N1 = S + Z^T (X^T A^-1 X) Z, with LX = La^-1 X (in Y), Xa = LX^T LX (in T2)
-  double *LX = Y, *Xa = T2, *XaZ = U;
-  for (int i = 0; i < kl * ks; ++i) LX[i] = X[i];
-  solveLower(La, ra, LX, kl, ks);
-  multiplyTN(Xa, LX, LX, kl, ks, ks, 1.0, false);
-  multiplyNN(XaZ, Xa, Z, ks, ks, ks, 1.0, false);
-  multiplyTN(S, Z, XaZ, ks, ks, ks, 1.0, true);
+  multiplyTN(S, P, P, kl, ks, ks, 1.0, true);
   symmetrize(S, ks);
   for (int i = 0; i < kl * ks; ++i) X[i] += dX[i];  // X1
   // Mn1 = I + X1^T X1 = Ln Ln^T; Ts = Ln^-1 S1 Ln^-T (in Z; V = Ln^-1 S1 in T1); sigma = trace(Ts)
@@ -766,31 +767,31 @@ int dampedComplement(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
   for (int j = 0; j < ks; ++j)
     for (int c = 0; c < ks; ++c) Ut[c + fi[j] * ks] = c == j ? 1.0 : 0.0;
   solveLower(Ln, rn, Ut, ks, m);
-  // G = Y Y^T + (W U^T + U W^T) / (2 t^2), W = U Ts: as column updates of the m-row columns of
-  // Y, U and W (transposed into B, D, S), then made exactly symmetric
-  double *Ym = B, *Um = D, *Wm = S, *Gf = X;
+  // G = Y Y^T + W U^T / t^2, W = U Ts (U Ts U^T: symmetric but for rounding), its lower half
+  // column by column from the m-row columns of Y, U and W (transposed into B, D, S) in a local
+  // accumulator (no aliasing: the compiler keeps it in registers), then copied to the upper half
+  double *Ym = B, *Um = D, *Wm = S;
   for (int c = 0; c < m; ++c) {
     for (int i = 0; i < kl; ++i) Ym[c + i * m] = Yt[i + c * kl];
     for (int i = 0; i < ks; ++i) Um[c + i * m] = Ut[i + c * ks];
   }
   multiplyNN(Wm, Um, Ts, m, ks, ks, 1.0, false);
-  const double h = 0.5 / (t * t);
+  const double h = 1.0 / (t * t);
   for (int j = 0; j < m; ++j) {
-    double* g = Gf + j * m;
-    for (int i = 0; i < m; ++i) g[i] = 0.0;
+    double g[kSubspaceRows];
+    for (int i = j; i < m; ++i) g[i] = 0.0;
     for (int c = 0; c < kl; ++c) {
       const double y = Ym[j + c * m];
       const double* yc = Ym + c * m;
-      for (int i = 0; i < m; ++i) g[i] += y * yc[i];
+      for (int i = j; i < m; ++i) g[i] += y * yc[i];
     }
     for (int c = 0; c < ks; ++c) {
-      const double u = h * Um[j + c * m], w = h * Wm[j + c * m];
-      const double *uc = Um + c * m, *wc = Wm + c * m;
-      for (int i = 0; i < m; ++i) g[i] += u * wc[i] + w * uc[i];
+      const double u = h * Um[j + c * m];
+      const double* wc = Wm + c * m;
+      for (int i = j; i < m; ++i) g[i] += u * wc[i];
     }
+    for (int i = j; i < m; ++i) G(i, j) = G(j, i) = g[i];
   }
-  for (int j = 0; j < m; ++j)
-    for (int i = j; i < m; ++i) G(i, j) = G(j, i) = 0.5 * (Gf[i + j * m] + Gf[j + i * m]);
   emin = std::max(sigma, 0.0);
   emax = lambda;
   return kl;
@@ -1063,7 +1064,6 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   if (m == 0) return r;
   auto s = ws.s.head(m);
   auto C = ws.C.topLeftCorner(m, m);
-  auto L = ws.L.topLeftCorner(m, m);
 
   // C = S M S with s_i = 1 / sqrt(max(r_i, f_i)), f_i = 1 / (tol max_i).
   for (int i = 0; i < m; ++i) {
@@ -1075,51 +1075,15 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
   for (int j = 0; j < m; ++j)
     for (int i = 0; i < m; ++i) C(i, j) = s(i) * M(i, j) * s(j);
 
-  // Cholesky in priority order; a failed pivot leaves its column at zero. The reported
-  // min_pivot is relative to the row's reference size (sin^2 of its angle to the rows
-  // before it), whatever the floor did to the scaling.
-  // Lt = L^T (column i of Lt is row i of L: contiguous in this column-major storage)
-  auto Lt = L;
-  auto pivots = ws.tmp.head(m);
-  factorInOrder(C, Lt, tol, true, &r.dropped, pivots.data());
-  double min_pivot = 1.0;
-  for (int k = 0; k < m; ++k) {
-    const double p = pivots(k);
-    const double ref = reference(k) * s(k) * s(k);  // r_k / max(r_k, f_k), in [0, 1]
-    const double rel = (ref > 0 && std::isfinite(p)) ? std::max(p, 0.0) / ref : 0.0;
-    min_pivot = std::min(min_pivot, rel);
-  }
-  r.min_pivot = min_pivot;
-  r.rank = m - __builtin_popcountll(r.dropped);
-
-  if (r.dropped == 0 || strategy == RankStrategy::DropRows) {
-    // Minv = S (L L^T)^+ S on the kept rows: invert the (column-skipping) lower factor,
-    // then C^-1 = L^-T L^-1.
-    auto Linv = ws.V.topLeftCorner(m, m);
-    const double trace_inv = invertFactor(Lt, Linv, m);  // trace(C^-1) on the kept rows
-    double trace = 0.0;
-    for (int j = 0; j < m; ++j) trace += C(j, j);
-    if (strategy == RankStrategy::DropRows || trace_inv * tol <= 1.0) {
-      // DropRows, or every eigenvalue of C is >= tol (1 / lambda_min <= trace(C^-1) <= 1 / tol):
-      // the exact inverse is the damped one. Minv = S L^-T L^-1 S.
-      productFromInverse(Linv, s.data(), m, Minv);
-      r.condition = trace * trace_inv;
-      r.regularized = r.dropped != 0;
-      return r;
-    }
-  }
-
-  // Damped inverse: g(C) = V f(diag(e)) V^T, f(e) = 1 / e (e >= t), e / t^2 (e < t), block by
-  // block: rows with no nonzero entry of C between them (contacts on branches of a fixed-base
-  // tree that share no joint: exact zeros of A^-1) form independent blocks, g of a block
-  // diagonal matrix is the block diagonal of the blocks' g, and a block with no failed pivot
-  // whose eigenvalues are all >= t takes its exact inverse.
-  const double t = tol;
+  // Independent blocks: rows with no nonzero entry of C between them (contacts on branches of a
+  // fixed-base tree that share no joint: exact zeros of A^-1). C is block diagonal in them, so
+  // its priority-order Cholesky, its inverse and its damped inverse g are the blocks' (exactly:
+  // the entries between blocks stay zero), each block in O(mb^3). Components of C's pattern,
+  // breadth first (`order` the queue), scanning only the rows not yet reached (`left`, in
+  // ws.first until the merge uses it): O(m^2) once, not per row reached.
   auto block = ws.block.head(m);
   auto order = ws.order.head(m);
   int blocks = 0;
-  // components of C's pattern, breadth first (`order` the queue), scanning only the rows not yet
-  // reached (`left`, in ws.first until the merge uses it): O(m^2) once, not per row reached
   auto left = ws.first.head(m);
   int n_left = m;
   for (int i = 0; i < m; ++i) left(i) = i;
@@ -1141,48 +1105,71 @@ RankReport robustInverse(const Eigen::Ref<const Eigen::MatrixXd>& M, Eigen::Ref<
     }
     ++blocks;
   }
-  for (int b = 0, end = 0; b < blocks && blocks > 1; ++b)  // the rows block by block, each in priority order
+  for (int b = 0, end = 0; b < blocks; ++b)  // the rows block by block, each in priority order
     for (int i = 0; i < m; ++i)
       if (block(i) == b) order(end++) = i;
-  double emin = std::numeric_limits<double>::infinity(), emax = 0.0;
+
+  // Per block: the Cholesky in priority order; a failed pivot leaves its column at zero. The
+  // reported min_pivot is relative to the row's reference size (sin^2 of its angle to the rows
+  // before it), whatever the floor did to the scaling. With no failed pivot (or DropRows) the
+  // exact inverse S (L L^T)^+ S on the kept rows, when every eigenvalue is >= tol (1 / lambda_min
+  // <= trace(C^-1) <= 1 / tol; DropRows: always); otherwise the damped inverse g(C) = V f(diag(e))
+  // V^T, f(e) = 1 / e (e >= t), e / t^2 (e < t). One block: C itself, in place.
+  const double t = tol;
+  const bool one = blocks == 1;
+  if (!one) Minv.setZero();
+  double emin = std::numeric_limits<double>::infinity(), emax = 0.0, min_pivot = 1.0;
   int rank = 0;
-  if (blocks == 1) {
-    rank = dampedMerged(C, Minv, ws, t, &r.dropped, s.data(), emin, emax);  // the same C, the same pivots
-  } else {
-    Minv.setZero();
-    for (int first = 0; first < m;) {
-      int mb = 1;
-      while (first + mb < m && block(order(first + mb)) == block(order(first))) ++mb;
-      const auto rows = order.segment(first, mb);
-      auto Cb = ws.Cb.topLeftCorner(mb, mb);
-      auto Gb = ws.Gb.topLeftCorner(mb, mb);
-      auto sb = ws.sb.head(mb);
-      std::uint64_t failed = 0;
-      double trace = 0.0;
+  for (int first = 0; first < m;) {
+    int mb = 1;
+    while (first + mb < m && block(order(first + mb)) == block(order(first))) ++mb;
+    const auto rows = order.segment(first, mb);
+    auto Cb = one ? C : ws.Cb.topLeftCorner(mb, mb);
+    Eigen::Ref<Eigen::MatrixXd> Gb = one ? Minv : Eigen::Ref<Eigen::MatrixXd>(ws.Gb.topLeftCorner(mb, mb));
+    auto sb = one ? s : ws.sb.head(mb);
+    double trace = 0.0;
+    if (!one) {
       for (int j = 0; j < mb; ++j) {
         for (int i = 0; i < mb; ++i) Cb(i, j) = C(rows(i), rows(j));
         sb(j) = s(rows(j));
-        if (((r.dropped >> (rows(j) & 63)) & 1) && j < 64) failed |= std::uint64_t(1) << j;
-        trace += Cb(j, j);
       }
-      double lo = 0.0, hi = 0.0, trace_inv = 0.0;
-      const bool bits = m <= 64;  // r.dropped names rows up to 64
-      if ((!bits || failed == 0) && exactInverse(Cb, Gb, ws, t, &trace_inv)) {
-        rank += mb, lo = 1.0 / trace_inv, hi = trace;  // bounds: lambda_min >= 1 / trace(C^-1)
-        for (int j = 0; j < mb; ++j)
-          for (int i = 0; i < mb; ++i) Gb(i, j) *= sb(i) * sb(j);
-      } else {
-        rank += dampedMerged(Cb, Gb, ws, t, bits ? &failed : nullptr, sb.data(), lo, hi);
+    }
+    for (int j = 0; j < mb; ++j) trace += Cb(j, j);
+    // Lt = L^T (column i of Lt is row i of L: contiguous in this column-major storage)
+    auto Lt = ws.L.topLeftCorner(mb, mb);
+    auto pivots = ws.tmp.head(mb);
+    std::uint64_t failed = 0;  // bit j: the block's row j (rows from 64 on alias: the mask below)
+    factorInOrder(Cb, Lt, t, true, &failed, pivots.data());
+    int kept = 0;
+    for (int j = 0; j < mb; ++j) {
+      const int k = rows(j);
+      const double p = pivots(j);
+      const double ref = reference(k) * s(k) * s(k);  // r_k / max(r_k, f_k), in [0, 1]
+      min_pivot = std::min(min_pivot, (ref > 0 && std::isfinite(p)) ? std::max(p, 0.0) / ref : 0.0);
+      if (p >= t) ++kept; else r.dropped |= std::uint64_t(1) << (k & 63);  // factorInOrder's test
+    }
+    double lo = 0.0, hi = 0.0;
+    bool done = false;
+    if (failed == 0 || strategy == RankStrategy::DropRows) {
+      auto Linv = ws.V.topLeftCorner(mb, mb);
+      const double trace_inv = invertFactor(Lt, Linv, mb);  // trace(C^-1) on the kept rows
+      if (strategy == RankStrategy::DropRows || trace_inv * t <= 1.0) {
+        productFromInverse(Linv, sb.data(), mb, Gb);  // S L^-T L^-1 S
+        rank += kept, lo = 1.0 / trace_inv, hi = trace, done = true;
       }
-      emin = std::min(emin, lo), emax = std::max(emax, hi);
+    }
+    if (!done)  // the same C, the same pivots (the mask only for blocks of up to 64 rows)
+      rank += dampedMerged(Cb, Gb, ws, t, mb <= 64 ? &failed : nullptr, sb.data(), lo, hi);
+    emin = std::min(emin, lo), emax = std::max(emax, hi);
+    if (!one)
       for (int j = 0; j < mb; ++j)
         for (int i = 0; i < mb; ++i) Minv(rows(i), rows(j)) = Gb(i, j);
-      first += mb;
-    }
+    first += mb;
   }
+  r.min_pivot = min_pivot;
   r.rank = rank;
   r.condition = emin > 0 ? emax / emin : std::numeric_limits<double>::infinity();
-  r.regularized = rank < m;
+  r.regularized = strategy == RankStrategy::DropRows ? r.dropped != 0 : rank < m;
   return r;
 }
 

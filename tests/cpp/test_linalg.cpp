@@ -243,6 +243,31 @@ int main() {
     check(D70, t, "70 rows in five blocks", worst70);
     std::printf("70 rows in five blocks: |error| / bound %.1e\n", worst70[0]);
   }
+  // DropRows on independent blocks, factorised one by one: two blocks, their rows interleaved
+  // (even rows: 4 rows and a copy of its row 1, odd rows: 3 rows and a copy of its row 0). The
+  // copies come last in priority order, so rows 7 and 8 are dropped: the result is the kept
+  // rows' exact inverse with zero rows and columns for them, rank 7, their bits set.
+  {
+    MatrixXd P = fromSpectrum(VectorXd::LinSpaced(4, 0.2, 1.0)), Q = fromSpectrum(VectorXd::LinSpaced(3, 0.3, 0.9));
+    const int even[] = {0, 1, 2, 3, 1}, odd[] = {0, 1, 2, 0};  // block row -> source row
+    MatrixXd D9 = MatrixXd::Zero(9, 9);
+    for (int a = 0; a < 5; ++a)
+      for (int b = 0; b < 5; ++b) D9(2 * a, 2 * b) = P(even[a], even[b]);
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) D9(2 * a + 1, 2 * b + 1) = Q(odd[a], odd[b]);
+    MatrixXd ref = MatrixXd::Zero(9, 9);
+    ref.topLeftCorner(7, 7) = D9.topLeftCorner(7, 7).inverse();
+    RobustInverseWorkspace ws9(9);
+    MatrixXd G9(9, 9);
+    const RankReport r = robustInverse(D9, G9, ws9, RankStrategy::DropRows, t, D9.diagonal(), VectorXd::Constant(9, 1e4));
+    const double err = (G9 - ref).norm() / ref.norm();
+    std::printf("DropRows on two blocks: |error| / |reference| %.1e, rank %d, dropped bits %llx\n", err, r.rank,
+                static_cast<unsigned long long>(r.dropped));
+    if (!(err <= 1e-12) || r.rank != 7 || r.dropped != ((1ull << 7) | (1ull << 8)) || !r.regularized) {
+      ++failures;
+      std::printf("FAILED DropRows on two blocks\n");
+    }
+  }
   // continuity through the merge: a copied row moved by eps (general path) against eps = 0
   // (merged): |g(eps) - g(0)| <= |C(eps) - C(0)| / t^2 (f's slope is at most 1 / t^2) + rounding
   double worst_cont = 0.0;

@@ -19,8 +19,9 @@
 //    inverse is used only where it equals this function: when trace(C^-1) <= 1 / t, which
 //    guarantees every eigenvalue >= t; otherwise the eigenvalues decide. Lambda_ii never
 //    exceeds max_i. Rows with no nonzero entry of C between them (contacts on branches of a
-//    fixed-base tree that share no joint) form independent blocks, damped one by one (g of
-//    a block-diagonal matrix is the blocks' g). Rows of C that are bit for bit equal (a contact duplicated: same link,
+//    fixed-base tree that share no joint) form independent blocks, each factorised and
+//    inverted (exactly or damped) on its own (the Cholesky, the inverse and g of a block-diagonal
+//    matrix are the blocks'). Rows of C that are bit for bit equal (a contact duplicated: same link,
 //    point and normal) are merged first, exactly: the differences of equal rows are exact
 //    zero eigenvalues (f(0) = 0), so g(C) = E P^-1/2 g(P^1/2 Cr P^1/2) P^-1/2 E^T with Cr
 //    the distinct rows, E their indicator and P the copies per row; the merged matrix is
