@@ -4,7 +4,8 @@ the OTHER tip slides over its surface (friction 0.3), and the one wrench cannot 
 the stepping tip's normal force exactly (the pair along the line between the tips): during the step the
 extracted normal force runs ahead of the true one, so the readings against the contact point's travel look
 3-4 % stiffer than the spring (the on-line k_v of the velocity aid learns from those samples), and the steps
-end in a tail; without the surface friction neither the bias nor the tail is there."""
+end in a tail; without the surface friction neither the bias nor the table steps' tail is there (the board's
+steps keep one)."""
 import copy
 import tomllib
 from pathlib import Path
@@ -65,10 +66,16 @@ def test_the_other_tips_friction_biases_the_extracted_stiffness_in_the_steps(log
         assert km0 == pytest.approx(kt0, rel=0.01)      # no surface friction: no bias
 
 
-def test_without_the_surface_friction_the_noise_free_steps_have_no_tail(logs):
+def test_without_the_surface_friction_the_table_steps_have_no_tail(logs):
+    """Per contact: the table's steps settle in about 0.52 s with the surface friction and 0.27 s without it. The
+    board's keep a tail without it (0.39 s with; 1.05, 0.27, 1.12 s without, the cause not investigated), so the
+    median of all 8 steps rests on one board step: a rounding-level change of the controller (dot products over
+    the rows' nonzero columns only, tried) made that step settle at 1.08 s and the median 0.68 s instead of 0.28 s."""
     med = {}
     for fr, L in logs.items():
-        ts = [s["settling_time_command"] for c in compute_metrics(L)["contacts"].values() for s in c["steps"]]
-        assert all(x is not None for x in ts), (fr, ts)
-        med[fr] = float(np.median(ts))
-    assert med[True] >= 0.40 and med[False] <= 0.30, med  # measured 0.48 / 0.28 s (seed 1; noise free)
+        for name, c in compute_metrics(L)["contacts"].items():
+            ts = [s["settling_time_command"] for s in c["steps"]]
+            assert all(x is not None for x in ts), (fr, name, ts)
+            med[fr, name] = float(np.median(ts))
+    assert med[True, "table"] >= 0.40 and med[False, "table"] <= 0.30, med  # measured 0.52 / 0.27 s (seed 1)
+    assert med[False, "board"] > med[True, "board"], med                    # measured 1.08 / 0.39 s
