@@ -506,12 +506,16 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
   }
   // Joint friction compensation (joint_friction.hpp): its at-rest direction is the
   // acceleration the commanded Gamma gives the frictionless model with the estimated contact
-  // forces present, A q_ddot_cmd = Gamma - h - J_c^T f_c_hat. A compensation term: tau_0 of
-  // the limits (torque_limits.hpp), so it is never scaled; off in the safe stop.
+  // forces present, A q_ddot_cmd = Gamma - h - J_c^T f_c_hat, and with supports the forces they
+  // take, - J_s^T f_s(Gamma) (actuation.hpp: S^T tau = Gamma + J_s^T lambda and f_s = f_s(Gamma) +
+  // lambda, so the internal forces lambda move nothing): the support-consistent acceleration.
+  // A compensation term: tau_0 of the limits (torque_limits.hpp), so it is never scaled; off in
+  // the safe stop.
   d.tau_friction.setZero();
   if (model.joint_friction_on && !safe && d.tau.allFinite()) {
     d.friction_acc = d.Gamma - rd.h;
     if (m > 0) d.friction_acc.noalias() -= Jc.transpose() * cs.f_hat.head(m);
+    if (ss.m > 0) d.friction_acc.noalias() -= ss.Js.topRows(ss.m).transpose() * d.actuation.f_gamma.head(ss.m);
     d.friction_llt.compute(rd.A);
     if (d.friction_llt.info() == Eigen::Success) {
       d.friction_llt.solveInPlace(d.friction_acc);
@@ -1018,9 +1022,6 @@ void Controller::setTorqueLimits(const VectorXd& limits) {
 }
 
 void Controller::setJointFriction(const JointFrictionModel& friction) {
-  if (model_.robot->floatingBase())
-    throw std::invalid_argument("joint friction compensation: a floating-base robot is not supported (the "
-                                "frictionless acceleration would need the support forces)");
   validateJointFriction(friction, model_.robot->na());
   const JointFrictionModel was = model_.joint_friction;
   const bool was_on = model_.joint_friction_on;

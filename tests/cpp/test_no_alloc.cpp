@@ -197,6 +197,22 @@ int main() {
     f.ctrl->update(f.q[k % f.q.size()], f.v[k % f.v.size()], f.f_measured, f.f_desired);
   });
   f.ctrl->setInternalForceMode(InternalForceMode::LeastTangential);
+  {  // joint friction compensation on the floating base: its at-rest direction with the supports' forces
+    auto fj = mcbench::floatingHumanoid(MULTICONTACT_MODELS_DIR, 16);
+    JointFrictionModel jf;
+    jf.coulomb = VectorXd::Constant(31, 0.5);
+    jf.viscous = VectorXd::Constant(31, 0.1);
+    fj.ctrl->setJointFriction(jf);
+    std::uint32_t st = 0;
+    counted("humanoid31_floating: joint friction compensation", 500, [&](long k) {
+      mcbench::measure(fj, k);  // readings with a ripple: no stuck-sensor fault, no safe stop
+      st |= fj.ctrl->update(fj.q[k % fj.q.size()], fj.v[k % fj.v.size()], fj.f_measured, fj.f_desired);
+    });
+    if ((st & kSafeStop) || !(fj.ctrl->data().tau_friction.cwiseAbs().maxCoeff() > 0.0)) {
+      std::printf("the floating humanoid's joint friction compensation gave no torque (status 0x%x)\n", st);
+      ++failures;
+    }
+  }
   counted("humanoid31_floating: right foot lifted and put down", 1000, [&](long k) {
     if (k % 100 == 20) f.ctrl->setSupportActive("right_sole", false);
     if (k % 100 == 70) f.ctrl->setSupportActive("right_sole", true);

@@ -7,9 +7,10 @@
 //   w_j     = exp(-|q_dot_j| / v_s).
 // Moving (|q_dot| >> v_s) it is the usual Coulomb + viscous feed-forward. Near rest a joint
 // held by stiction does not move, so the sign of its velocity says nothing; the direction
-// the controller wants it to go, q_ddot_cmd = A^-1 (Gamma - h - J_c^T f_c_hat) (the
+// the controller wants it to go, q_ddot_cmd = A^-1 (Gamma - h - J_c^T f_c_hat - J_s^T f_s) (the
 // acceleration the commanded generalized force would give a frictionless robot with the
-// estimated contact forces present), does: the friction is supplied in that direction, so
+// estimated contact forces present and, on a floating base, the supports' predicted forces
+// f_s(Gamma): the support-consistent one), does: the friction is supplied in that direction, so
 // that the joint starts as a frictionless one would. Both switches are smooth (tanh), so the
 // term does not chatter on noise; s < 1 (under-compensation) keeps the remaining friction a
 // damping, since an exactly cancelled stiction level with one period of delay limit-cycles.
