@@ -58,17 +58,49 @@ def test_at_rest_the_compensation_follows_the_commanded_acceleration():
     np.testing.assert_allclose(c.friction_torque, 0.8 * FC * np.tanh(qdd_p / 0.05), rtol=1e-9)
 
 
-def test_no_compensation_in_the_safe_stop_and_none_on_a_floating_base():
+def test_no_compensation_in_the_safe_stop():
     f = _core.JointFrictionModel(coulomb=FC, viscous=B)
     c = _controller(f)
     c.request_safe_stop()
     c.update(Q0, np.full(6, 0.3), np.zeros(0), np.zeros(0))
     assert np.all(c.friction_torque == 0.0)
-    g1 = mc.Controller(mc.load_robot("g1"))
-    with pytest.raises(ValueError, match="floating-base"):
-        g1.set_joint_friction(_core.JointFrictionModel(coulomb=np.zeros(g1.robot.na), viscous=np.zeros(g1.robot.na)))
     with pytest.raises(ValueError, match="coulomb has 3 entries"):
         _controller().set_joint_friction(_core.JointFrictionModel(coulomb=np.ones(3), viscous=np.ones(3)))
+
+
+@pytest.mark.parametrize("robot_set", ["humanoid31", "g1"])
+def test_on_a_floating_base_the_at_rest_direction_is_the_support_consistent_acceleration(robot_set):
+    """At rest on two feet, with hand contacts, CoM and chest tasks: the direction the compensation reads is the
+    acceleration that the law's torque (tau without the compensation) gives the frictionless robot with the
+    supports holding (the constrained dynamics' KKT solve in numpy, floating_cases.py), f_c = f_c_hat acting.
+    a_s is large here so that tanh is nearly linear and the comparison sees the acceleration's size, not only
+    its sign; without the supports' forces in it (the fixed-base formula) it is far off."""
+    from floating_cases import G1, HUMANOID31, FloatingReference, floating_controller, gamma_of, hold_references, \
+        random_floating_state
+    rs = {"humanoid31": HUMANOID31, "g1": G1}[robot_set]
+    fref = FloatingReference(rs)
+    rng = np.random.default_rng(7)
+    robot, ctrl = floating_controller(robot_set=rs)
+    ctrl.set_torque_limits(np.full(robot.na, np.inf))  # random commands ask more than the G1's motors give
+    fc = rng.uniform(0.5, 2.0, robot.na)
+    a_s = 200.0
+    ctrl.set_joint_friction(_core.JointFrictionModel(coulomb=fc, viscous=np.ones(robot.na), a_s=a_s, fraction=0.8))
+    act = list(robot.actuated_dofs)
+    for _ in range(4):
+        q, _v = random_floating_state(rng, robot, fref)
+        v = np.zeros(robot.nv)  # at rest: the direction is the whole law (w = 1)
+        hold_references(ctrl, robot, q, rng)
+        f_star, f_hat = rng.normal(0, 1, 3), rng.normal(5, 1, 3)
+        status = ctrl.compute_torques(q, v, f_star, f_hat)
+        assert status & int(mc.Status.POSTURE_LIMITED | mc.Status.TASK_LIMITED | mc.Status.CONTACT_LIMITED
+                            | mc.Status.TORQUE_CLIPPED | mc.Status.SAFE_STOP) == 0, mc.describe_status(status)
+        st = fref.state(q, v)
+        vd, _fs = fref.kkt(st, gamma_of(robot, ctrl.tau - ctrl.friction_torque), f_hat)
+        want = 0.8 * fc * np.tanh(vd[act] / a_s)
+        assert np.abs(ctrl.friction_torque - want).max() < 1e-8 * np.abs(want).max(), robot_set
+        # the fixed-base formula, A^-1 (Gamma - h - J_c^T f_c_hat), without the supports' forces
+        free = np.linalg.solve(st["A"], ctrl.Gamma - st["h"] - st["Jc"].T @ f_hat)
+        assert np.abs(0.8 * fc * np.tanh(free[act] / a_s) - want).max() > 0.1 * np.abs(want).max()
 
 
 def _scene(**extra):
@@ -125,3 +157,27 @@ def test_command_aware_fraction_is_raised_at_a_force_step_and_decays():
     d = np.exp(-0.002 / 0.02)
     np.testing.assert_allclose(s, [0.8, 0.8, 0.8 + 0.2 * 0.5, 1.0, 0.8 + 0.2 * d, 0.8 + 0.2 * d ** 2,
                                    0.8 + 0.2 * d ** 3], rtol=1e-9)
+
+
+def test_stated_friction_is_the_robot_files_in_the_controllers_joint_order():
+    """joint_friction = "stated": the robot file's frictionloss / damping per actuated joint, named in the
+    controller's joint order, without the scenario's plant-only changes (which the controller cannot know)."""
+    import copy
+    import mujoco
+    from multicontact.friction_id import plant_friction, stated_friction
+    sc0 = load_scenario("g1_hands")
+    d = tomllib.loads(open(sc0.path).read())
+    d["robot"].update(friction_scale=0.5, joint_viscous=False)
+    sc = parse_scenario(copy.deepcopy(d), sc0.path)
+    est = stated_friction(sc)
+    robot = mc.load_robot("g1")
+    assert est.joints == list(robot.joint_names)
+    m = mujoco.MjModel.from_xml_path(mc.model_path("g1"))
+    np.testing.assert_array_equal(est.coulomb, m.dof_frictionloss[6:])
+    np.testing.assert_array_equal(est.viscous, m.dof_damping[6:])
+    fl, dm = plant_friction(sc)  # the plant's: halved, no damping
+    np.testing.assert_allclose(fl, 0.5 * est.coulomb) and np.testing.assert_array_equal(dm, 0.0)
+    assert np.all(est.coulomb > 0) and np.all(est.viscous > 0)
+    assert Experiment(sc, duration=0.01).friction_estimate.coulomb.tolist() == est.coulomb.tolist()  # the scene's
+    off = parse_scenario(copy.deepcopy(d) | {"compensation": {"joint_friction": "off"}}, sc0.path)
+    assert Experiment(off, duration=0.01).friction_estimate is None

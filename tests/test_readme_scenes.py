@@ -10,9 +10,14 @@ from multicontact.runlog import annotate
 from multicontact.scenario import load_scenario
 
 
-def _metrics(name):
+def _run(name):
     sc = load_scenario(name)
-    return compute_metrics(annotate(run_scenario(sc, progress=False).log, sc))  # the full run (3-4 s wall)
+    L = annotate(run_scenario(sc, progress=False).log, sc)  # the full run (3-4 s wall)
+    return compute_metrics(L), L
+
+
+def _metrics(name):
+    return _run(name)[0]
 
 
 def _steps(c):
@@ -24,25 +29,32 @@ def _steps(c):
 
 
 def test_g1_hands_figures():
-    m = _metrics("g1_hands")
+    m, L = _run("g1_hands")
     b = m["balance"]
     assert not b["fell"] and b["com_drop"] < 0.45e-3
     assert b["max_slip"] <= 0.245e-3 and b["max_tilt_deg"] <= 0.0065
-    assert round(b["max_friction_ratio"], 2) == 0.21 and round(b["max_friction_ratio_true"], 2) == 0.18
-    assert round(b["min_normal_force"]) == 51 and round(b["min_normal_force_true"]) == 50
-    assert round(1e3 * b["min_cop_margin"], 1) == 6.8 and round(1e3 * b["min_cop_margin_true"], 1) == 31.5
+    assert round(b["max_friction_ratio"], 2) == 0.21 and round(b["max_friction_ratio_true"], 2) == 0.17
+    assert round(b["min_normal_force"]) == 52 and round(b["min_normal_force_true"]) == 50
+    assert round(1e3 * b["min_cop_margin"], 1) == 7.4 and round(1e3 * b["min_cop_margin_true"], 1) == 30.5
     t = m["tasks"]
-    assert round(1e3 * t["com_lateral[0]"]["rms_error"], 1) == 0.4 and 1e3 * t["com_lateral[0]"]["max_error"] <= 0.555
-    assert round(1e3 * t["right_hand_tangent[0]"]["rms_error"], 1) == 10.5
+    assert round(1e3 * t["com_lateral[0]"]["rms_error"], 2) == 0.14 and 1e3 * t["com_lateral[0]"]["max_error"] <= 0.765
+    assert round(1e3 * t["right_hand_tangent[0]"]["rms_error"], 1) == 10.7
     assert round(1e3 * max(t[f"right_hand_tangent[{i}]"]["max_error"] for i in range(2))) == 17
-    assert round(1e3 * max(t[f"left_hand_tangent[{i}]"]["rms_error"] for i in range(2)), 1) == 0.4
-    assert max(t[f"pelvis_orientation[{i}]"]["max_error"] for i in range(3)) <= 9.65e-3
+    assert round(1e3 * max(t[f"left_hand_tangent[{i}]"]["rms_error"] for i in range(2)), 1) == 0.1
+    assert max(t[f"pelvis_orientation[{i}]"]["max_error"] for i in range(3)) <= 3.85e-3
     table, wall = _steps(m["contacts"]["table"]), _steps(m["contacts"]["wall"])
-    assert (table["settled"], table["steps"]) == (4, 4) and round(table["median"], 2) == 1.19
-    assert round(max(table["os"]), 1) == 6.6 and round(table["coupling"], 2) == 1.65
-    assert (wall["settled"], wall["steps"]) == (4, 4) and round(wall["median"], 2) == 1.30
-    assert round(max(wall["os"]), 1) == 10.1 and round(wall["coupling"], 2) == 0.37
-    assert max(table["ss"], wall["ss"]) <= 0.135
+    assert (table["settled"], table["steps"]) == (4, 4) and round(table["median"], 2) == 0.27
+    assert round(max(table["ts"]), 2) == 0.38  # every table step
+    assert round(max(table["os"]), 1) == 2.6 and round(table["coupling"], 2) == 0.61
+    assert (wall["settled"], wall["steps"]) == (4, 4) and round(wall["median"], 2) == 0.17
+    assert round(max(wall["ts"][:3]), 2) == 0.18 and round(wall["ts"][3], 1) == 2.9  # the last: the sway stops at 19 s
+    assert round(max(wall["os"]), 1) == 3.8 and round(wall["coupling"], 2) == 0.25
+    assert max(table["ss"], wall["ss"]) <= 0.09
+    # the table's 10 N hold while the wall pushes 25 N dips at the sway's reversals (12 and 16 s)
+    t, e = L["t"], L["f_true"][:, 0] - L["f_desired"][:, 0]
+    dips = [(round(float(e[(t > a) & (t < b)].min()), 1), round(float(t[(t > a) & (t < b)][np.argmin(e[(t > a) & (t < b)])]), 1))
+            for a, b in ((11, 13), (15, 17))]
+    assert dips == [(-3.2, 12.1), (-4.2, 16.0)], dips
 
 
 def test_panda_whole_arm_figures():

@@ -361,13 +361,15 @@ class Experiment:
 
     def _compensate_joint_friction(self):
         """[compensation] joint_friction = "identify": run the identification segment
-        (multicontact.friction_id) and hand the controller what it measured."""
+        (multicontact.friction_id) and hand the controller what it measured; "stated": the robot
+        file's own friction (friction_id.stated_friction)."""
         sc = self.sc
         if sc.compensation.joint_friction == "off":
             return None
-        from multicontact.friction_id import identify
+        from multicontact.friction_id import identify, stated_friction
         try:
-            est = identify(sc, robot=self.robot)
+            stated = sc.compensation.joint_friction == "stated"
+            est = stated_friction(sc, robot=self.robot) if stated else identify(sc, robot=self.robot)
             self.ctrl.set_joint_friction(_joint_friction_model(sc, est))
         except ValueError as e:
             raise ScenarioError(sc.path, "compensation.joint_friction", str(e)) from None

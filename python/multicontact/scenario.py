@@ -431,11 +431,14 @@ POSTURE = _keys(
 # What the controller compensates beyond the paper's law (issue "Fidelity"); every default
 # None = the C++ default (JointFrictionModel in joint_friction.hpp: one place for each default).
 COMPENSATION = _keys(
-    Key("joint_friction", "choice", "off", choices=("off", "identify"),
+    Key("joint_friction", "choice", "off", choices=("off", "identify", "stated"),
         doc="joint friction compensation: identify = run the identification segment (the scene's robot in free "
-        "space, multicontact.friction_id) before the experiment and compensate what it measured; the plant keeps "
-        "its friction"),
-    Key("joint_friction_fraction", "number", None, "", "compensated fraction of the identified friction, in [0, 1]",
+        "space, multicontact.friction_id; fixed-base robots) before the experiment and compensate what it "
+        "measured; stated = compensate the robot file's own friction (its frictionloss and damping, as a data "
+        "sheet states them; also floating-base robots, which the identification cannot move in free space); "
+        "the plant keeps its friction"),
+    Key("joint_friction_fraction", "number", None, "", "compensated fraction of the identified (or stated) friction, "
+        "in [0, 1]",
         nonneg=True),
     Key("joint_friction_v_s", "number", None, "rad/s", "velocity scale of the Coulomb switch and of the at-rest "
         "blend", positive=True),
@@ -676,9 +679,10 @@ def parse_scenario(data: dict, file="<scenario>") -> Scenario:
     ef = sc.compensation.joint_friction_edge_fraction
     if ef is not None:
         s = 0.8 if sc.compensation.joint_friction_fraction is None else sc.compensation.joint_friction_fraction
-        if sc.compensation.joint_friction != "identify" or not (0.0 < s <= ef <= 1.0):
+        if sc.compensation.joint_friction == "off" or not (0.0 < s <= ef <= 1.0):
             raise ScenarioError(f, "compensation.joint_friction_edge_fraction", f"needs joint_friction = \"identify\" "
-                                f"and joint_friction_fraction (0.8 if not given) > 0, <= it <= 1 (got {ef:g})")
+                                f"or \"stated\" and joint_friction_fraction (0.8 if not given) > 0, <= it <= 1 "
+                                f"(got {ef:g})")
     for i, raw in enumerate(data.get("faults", [])):  # kind-specific keys: only those the file gives
         kind = raw.get("kind")
         for k in raw:
