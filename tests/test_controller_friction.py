@@ -181,3 +181,36 @@ def test_stated_friction_is_the_robot_files_in_the_controllers_joint_order():
     assert Experiment(sc, duration=0.01).friction_estimate.coulomb.tolist() == est.coulomb.tolist()  # the scene's
     off = parse_scenario(copy.deepcopy(d) | {"compensation": {"joint_friction": "off"}}, sc0.path)
     assert Experiment(off, duration=0.01).friction_estimate is None
+
+
+def test_on_a_floating_base_nothing_holds_the_direction_is_the_applied_torques():
+    """Both soles lifted (BASE_NOT_RESTRAINED): Gamma's base rows are not applied, so the at-rest direction is
+    the acceleration of S^T tau alone, A^-1 (S^T tau - h - J_c^T f_c_hat); with supports that do not restrain the
+    base (two point feet) the compensation is off rather than wrong."""
+    from floating_cases import G1, FloatingReference, floating_controller, gamma_of, hold_references, \
+        random_floating_state
+    fref = FloatingReference(G1)
+    rng = np.random.default_rng(3)
+    robot, ctrl = floating_controller(robot_set=G1)
+    ctrl.set_torque_limits(np.full(robot.na, np.inf))
+    fc, a_s = rng.uniform(0.5, 2.0, robot.na), 200.0
+    ctrl.set_joint_friction(_core.JointFrictionModel(coulomb=fc, viscous=np.ones(robot.na), a_s=a_s, fraction=0.8))
+    act = list(robot.actuated_dofs)
+    q, _v = random_floating_state(rng, robot, fref)
+    v = np.zeros(robot.nv)
+    hold_references(ctrl, robot, q, rng)
+    f_star, f_hat = rng.normal(0, 1, 3), rng.normal(5, 1, 3)
+    for side in ("left_sole", "right_sole"):
+        ctrl.set_support_active(side, False)
+    status = ctrl.compute_torques(q, v, f_star, f_hat)
+    assert status & int(mc.Status.BASE_NOT_RESTRAINED)
+    st = fref.state(q, v)
+    vd = np.linalg.solve(st["A"], gamma_of(robot, ctrl.tau - ctrl.friction_torque) - st["h"] - st["Jc"].T @ f_hat)
+    want = 0.8 * fc * np.tanh(vd[act] / a_s)
+    assert np.abs(ctrl.friction_torque - want).max() < 1e-8 * np.abs(want).max()
+    for side in ("left_sole", "right_sole"):
+        ctrl.remove_support(side)
+    for side, foot in zip(("left", "right"), G1.feet):
+        ctrl.add_point_support(f"{side}_point", foot, G1.sole)
+    status = ctrl.compute_torques(q, v, f_star, f_hat)
+    assert status & int(mc.Status.BASE_NOT_RESTRAINED) and np.all(ctrl.friction_torque == 0.0)

@@ -509,17 +509,26 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
   // forces present, A q_ddot_cmd = Gamma - h - J_c^T f_c_hat, and with supports the forces they
   // take, - J_s^T f_s(Gamma) (actuation.hpp: S^T tau = Gamma + J_s^T lambda and f_s = f_s(Gamma) +
   // lambda, so the internal forces lambda move nothing): the support-consistent acceleration.
-  // A compensation term: tau_0 of the limits (torque_limits.hpp), so it is never scaled; off in
-  // the safe stop.
+  // That holds while the supports restrain the base; a floating base without supports gets
+  // S^T tau alone (Gamma's base rows are not applied), and with supports that do not restrain it
+  // (point feet) the compensation is off: f_s(S^T tau) is not formed. A compensation term: tau_0
+  // of the limits (torque_limits.hpp), so it is never scaled; off in the safe stop.
   d.tau_friction.setZero();
-  if (model.joint_friction_on && !safe && d.tau.allFinite()) {
-    d.friction_acc = d.Gamma - rd.h;
+  const bool base_free = !d.actuation.restrained;  // a floating base that nothing holds
+  if (model.joint_friction_on && !safe && d.tau.allFinite() && !(base_free && ss.m > 0)) {
+    const auto& act = robot.actuatedDofs();
+    if (base_free) {  // S^T tau (the law's, before this term)
+      d.friction_acc.setZero();
+      for (size_t a = 0; a < act.size(); ++a) d.friction_acc(act[a]) = d.tau(a);
+      d.friction_acc -= rd.h;
+    } else {
+      d.friction_acc = d.Gamma - rd.h;
+    }
     if (m > 0) d.friction_acc.noalias() -= Jc.transpose() * cs.f_hat.head(m);
     if (ss.m > 0) d.friction_acc.noalias() -= ss.Js.topRows(ss.m).transpose() * d.actuation.f_gamma.head(ss.m);
     d.friction_llt.compute(rd.A);
     if (d.friction_llt.info() == Eigen::Success) {
       d.friction_llt.solveInPlace(d.friction_acc);
-      const auto& act = robot.actuatedDofs();
       for (size_t a = 0; a < act.size(); ++a) d.friction_v(a) = rd.v(act[a]), d.friction_a(a) = d.friction_acc(act[a]);
       jointFrictionTorque(model.joint_friction, d.friction_v, d.friction_a, d.tau_friction);
       const JointFrictionModel& jf = model.joint_friction;
