@@ -78,4 +78,6 @@ def test_without_the_surface_friction_the_table_steps_have_no_tail(logs):
             assert all(x is not None for x in ts), (fr, name, ts)
             med[fr, name] = float(np.median(ts))
     assert med[True, "table"] >= 0.40 and med[False, "table"] <= 0.30, med  # measured 0.52 / 0.27 s (seed 1)
+    # the board's tail without the surface friction, not explained: this pins the observation (a fix of it
+    # would fail here, and should then say what it found)
     assert med[False, "board"] > med[True, "board"], med                    # measured 1.08 / 0.39 s

@@ -74,3 +74,23 @@ def test_panda_whole_arm_figures():
     ts = [x for s in st for x in s["ts"]]
     assert round(min(ts), 2) == 0.20 and round(max(ts), 2) == 0.87
     assert max(tm["max_error"] for tm in m["tasks"].values()) == pytest.approx(3.9e-3, abs=0.05e-3)
+
+
+def test_g1_hands_without_the_friction_compensation():
+    """The README's comparison: the same scene with [compensation] joint_friction = "off" (the Coulomb joint
+    friction flips at the sway's reversals): the steps settled in 1.19 / 1.30 s (medians), overshoot 6.6 / 10.1 %,
+    the table's hold dipped -2.2 / -3.4 N at the reversals."""
+    import copy
+    import tomllib
+    from multicontact.scenario import parse_scenario
+    sc0 = load_scenario("g1_hands")
+    d = tomllib.loads(open(sc0.path).read())
+    d["compensation"]["joint_friction"] = "off"
+    sc = parse_scenario(copy.deepcopy(d), sc0.path)
+    L = annotate(run_scenario(sc, progress=False).log, sc)
+    m = compute_metrics(L)
+    table, wall = _steps(m["contacts"]["table"]), _steps(m["contacts"]["wall"])
+    assert (round(table["median"], 2), round(wall["median"], 2)) == (1.19, 1.30)
+    assert (round(max(table["os"]), 1), round(max(wall["os"]), 1)) == (6.6, 10.1)
+    t, e = L["t"], L["f_true"][:, 0] - L["f_desired"][:, 0]
+    assert [round(float(e[(t > a) & (t < b)].min()), 1) for a, b in ((11, 13), (15, 17))] == [-2.2, -3.4]

@@ -78,3 +78,13 @@ def test_unresolvable_package_uri(tmp_path):
     urdf.write_text(urdf.read_text().replace("package://mypkg/meshes/tetra.obj", "package://otherpkg/x.stl"))
     with pytest.raises(ScenarioError, match=r"\[robot\.model\].*cannot resolve 'package://otherpkg/x.stl'"):
         Experiment(_scenario(urdf), duration=0.01)
+
+
+def test_stated_friction_reads_the_urdfs_dynamics(tmp_path):
+    """joint_friction = "stated" on a URDF robot: its <dynamics friction damping> as MuJoCo imports them, named
+    in the controller's joint order, whatever the scenario's plant-only friction_scale."""
+    from multicontact.friction_id import stated_friction
+    urdf = _urdf(tmp_path)
+    est = stated_friction(_scenario(urdf, friction_scale=0.5), robot=mc.RobotModel.from_file(str(urdf)))
+    assert est.joints == ["shoulder", "elbow", "wrist"]
+    assert est.coulomb.tolist() == pytest.approx([0.1] * 3) and est.viscous.tolist() == pytest.approx([0.2] * 3)

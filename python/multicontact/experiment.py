@@ -369,7 +369,7 @@ class Experiment:
         from multicontact.friction_id import identify, stated_friction
         try:
             stated = sc.compensation.joint_friction == "stated"
-            est = stated_friction(sc, robot=self.robot) if stated else identify(sc, robot=self.robot)
+            est = stated_friction(sc, robot=self.robot, scene=self.scene) if stated else identify(sc, robot=self.robot)
             self.ctrl.set_joint_friction(_joint_friction_model(sc, est))
         except ValueError as e:
             raise ScenarioError(sc.path, "compensation.joint_friction", str(e)) from None

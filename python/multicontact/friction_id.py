@@ -112,29 +112,31 @@ def identify(scenario, robot=None) -> JointFrictionEstimate:
     return est
 
 
-def stated_friction(scenario, robot=None) -> JointFrictionEstimate:
+def stated_friction(scenario, robot=None, scene=None) -> JointFrictionEstimate:
     """The robot file's own joint friction per actuated joint (MuJoCo's frictionloss as the Coulomb level,
-    damping as the viscous coefficient), as a data sheet states it: without the scenario's plant-only
-    changes (robot.friction_scale, joint_coulomb, joint_viscous), which the controller does not know.
-    For [compensation] joint_friction = "stated", e.g. on a floating-base robot, which the identification
-    segment cannot move in free space. With ``robot`` (the controller's RobotModel) in its joint order."""
+    damping as the viscous coefficient; a URDF's <dynamics friction damping> as MuJoCo imports them), as a
+    data sheet states it: without the scenario's plant-only changes (robot.friction_scale, joint_coulomb,
+    joint_viscous), which the controller does not know. For [compensation] joint_friction = "stated",
+    e.g. on a floating-base robot, which the identification segment cannot move in free space. With
+    ``robot`` (the controller's RobotModel) in its joint order; ``scene``: the experiment's, if built."""
     import mujoco
 
     from multicontact.experiment import build_scene
     from multicontact.scenario import Scenario, load_scenario
+    from multicontact.simulation.scene import _urdf_for_mujoco
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-    scene = build_scene(sc)
-    if scene.robot_file.suffix == ".urdf":
-        raise ValueError(f"{sc.name}: joint_friction = \"stated\" reads an MJCF robot file's frictionloss and "
-                         f"damping ({scene.robot_file.name} is URDF: use \"identify\")")
-    m = mujoco.MjSpec.from_file(str(scene.robot_file)).compile()
+    scene = scene if scene is not None else build_scene(sc)
+    f = scene.robot_file
+    spec = (mujoco.MjSpec.from_string(_urdf_for_mujoco(f)) if f.suffix == ".urdf" else mujoco.MjSpec.from_file(str(f)))
+    m = spec.compile()
     dofs = range(m.nv - scene.na, m.nv)  # the robot's actuated joints: after a free joint's 6, if any
     stated = {str(m.joint(int(m.dof_jntid[k])).name): (float(m.dof_frictionloss[k]), float(m.dof_damping[k]))
               for k in dofs}
     names = list(robot.joint_names) if robot is not None else list(stated)
     missing = [n for n in names if n not in stated]
     if missing:
-        raise ValueError(f"{sc.name}: the robot file states no friction for joint(s) {', '.join(missing)}")
+        raise ValueError(f"{sc.name}: joint_friction = \"stated\": {f.name}'s last {scene.na} joints "
+                         f"({', '.join(stated)}) do not include the controller's {', '.join(missing)}")
     n = len(names)
     return JointFrictionEstimate(joints=names, coulomb=np.array([stated[j][0] for j in names]),
                                  viscous=np.array([stated[j][1] for j in names]),
