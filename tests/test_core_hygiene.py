@@ -197,3 +197,13 @@ def test_the_per_cycle_reference_updates_never_raise_and_keep_the_last_good_refe
     assert c.update(Q0, np.zeros(6), none, none) & flag
     np.testing.assert_allclose(c.task_error, good, atol=1e-12)  # the previous references
     assert c.update(Q0, np.zeros(6), none, none) == 0  # flagged once
+
+
+def test_status_names_are_one_table_of_single_bits():
+    """status.hpp's kStatusNames is the one table: every bit 0-23 named once, in bit order (the Python Status
+    flags and the support reports' "violated" names come from it)."""
+    from multicontact import _core
+    bits = [v for _, v in _core.STATUS_FLAGS]
+    assert bits == [1 << k for k in range(24)]
+    assert len({n for n, _ in _core.STATUS_FLAGS}) == 24
+    assert mc.describe_status(int(mc.Status.SUPPORT_COP | mc.Status.SAFE_STOP)) == "SUPPORT_COP|SAFE_STOP"

@@ -211,41 +211,18 @@ nb::dict supportInfoK(const Controller& c, const K& key) {
 
 std::vector<std::string> bitNames(std::uint32_t v) {
   std::vector<std::string> n;
-  if (v & kSupportUnilateral) n.push_back("SUPPORT_UNILATERAL");
-  if (v & kSupportFriction) n.push_back("SUPPORT_FRICTION");
-  if (v & kSupportCop) n.push_back("SUPPORT_COP");
-  if (v & kSupportYaw) n.push_back("SUPPORT_YAW");
+  for (const StatusName& s : kStatusNames)
+    if (v & s.bit) n.push_back(s.name);
   return n;
 }
 }  // namespace
 
 void bind_core(nb::module_& m) {
-  m.attr("STATUS_FLAGS") = nb::make_tuple(
-      nb::make_tuple("NON_FINITE_STATE", (int)kNonFiniteState),
-      nb::make_tuple("BAD_SIZE", (int)kBadSize),
-      nb::make_tuple("DYNAMICS_FAILED", (int)kDynamicsFailed),
-      nb::make_tuple("CONTACT_RANK_DEFICIENT", (int)kContactRankDeficient),
-      nb::make_tuple("TASK_RANK_DEFICIENT", (int)kTaskRankDeficient),
-      nb::make_tuple("NON_FINITE_COMMAND", (int)kNonFiniteCommand),
-      nb::make_tuple("MEASUREMENT_REJECTED", (int)kMeasurementRejected),
-      nb::make_tuple("MISSING_FORCE_CONTROLLER", (int)kMissingForceController),
-      nb::make_tuple("NON_FINITE_TORQUE", (int)kNonFiniteTorque),
-      nb::make_tuple("SUPPORT_RANK_DEFICIENT", (int)kSupportRankDeficient),
-      nb::make_tuple("BASE_NOT_RESTRAINED", (int)kBaseNotRestrained),
-      nb::make_tuple("SUPPORT_UNILATERAL", (int)kSupportUnilateral),
-      nb::make_tuple("SUPPORT_FRICTION", (int)kSupportFriction),
-      nb::make_tuple("SUPPORT_COP", (int)kSupportCop),
-      nb::make_tuple("SUPPORT_YAW", (int)kSupportYaw),
-      // issue 10: limits, contact life cycle, safe stop, bounds
-      nb::make_tuple("POSTURE_LIMITED", (int)kPostureLimited),
-      nb::make_tuple("TASK_LIMITED", (int)kTaskLimited),
-      nb::make_tuple("CONTACT_LIMITED", (int)kContactLimited),
-      nb::make_tuple("TORQUE_CLIPPED", (int)kTorqueClipped),
-      nb::make_tuple("NORMAL_VELOCITY_LIMIT", (int)kNormalVelocityLimit),
-      nb::make_tuple("CONTACT_LOST", (int)kContactLost),
-      nb::make_tuple("SAFE_STOP", (int)kSafeStop),
-      nb::make_tuple("INPUT_OUT_OF_RANGE", (int)kInputOutOfRange),
-      nb::make_tuple("SENSOR_FAULT", (int)kSensorFault));
+  {  // status.hpp's one table of names
+    nb::list flags;
+    for (const StatusName& s : kStatusNames) flags.append(nb::make_tuple(s.name, (int)s.bit));
+    m.attr("STATUS_FLAGS") = nb::tuple(flags);
+  }
 
   // --- issue 10: contact life cycle (contact_lifecycle.hpp) ------------------------------
   nb::enum_<ContactPhase>(m, "ContactPhase", "Phase of a contact's life cycle (contact_lifecycle.hpp).")

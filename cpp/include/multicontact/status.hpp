@@ -48,4 +48,37 @@ enum Status : std::uint32_t {
 /// The support-feasibility bits (predicted support forces; the dynamics are unchanged).
 constexpr std::uint32_t kSupportInfeasible = kSupportUnilateral | kSupportFriction | kSupportCop | kSupportYaw;
 
+/// Every bit with its name, in bit order: the one table for logs, the bindings' Status flags and
+/// the support reports' names.
+struct StatusName {
+  std::uint32_t bit;
+  const char* name;
+};
+inline constexpr StatusName kStatusNames[] = {
+    {kNonFiniteState, "NON_FINITE_STATE"},
+    {kBadSize, "BAD_SIZE"},
+    {kDynamicsFailed, "DYNAMICS_FAILED"},
+    {kContactRankDeficient, "CONTACT_RANK_DEFICIENT"},
+    {kTaskRankDeficient, "TASK_RANK_DEFICIENT"},
+    {kNonFiniteCommand, "NON_FINITE_COMMAND"},
+    {kMeasurementRejected, "MEASUREMENT_REJECTED"},
+    {kMissingForceController, "MISSING_FORCE_CONTROLLER"},
+    {kNonFiniteTorque, "NON_FINITE_TORQUE"},
+    {kSupportRankDeficient, "SUPPORT_RANK_DEFICIENT"},
+    {kBaseNotRestrained, "BASE_NOT_RESTRAINED"},
+    {kSupportUnilateral, "SUPPORT_UNILATERAL"},
+    {kSupportFriction, "SUPPORT_FRICTION"},
+    {kSupportCop, "SUPPORT_COP"},
+    {kSupportYaw, "SUPPORT_YAW"},
+    {kPostureLimited, "POSTURE_LIMITED"},
+    {kTaskLimited, "TASK_LIMITED"},
+    {kContactLimited, "CONTACT_LIMITED"},
+    {kTorqueClipped, "TORQUE_CLIPPED"},
+    {kNormalVelocityLimit, "NORMAL_VELOCITY_LIMIT"},
+    {kContactLost, "CONTACT_LOST"},
+    {kSafeStop, "SAFE_STOP"},
+    {kInputOutOfRange, "INPUT_OUT_OF_RANGE"},
+    {kSensorFault, "SENSOR_FAULT"},
+};
+
 }  // namespace multicontact
