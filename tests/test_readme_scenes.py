@@ -79,7 +79,8 @@ def test_panda_whole_arm_figures():
 def test_g1_hands_without_the_friction_compensation():
     """The README's comparison: the same scene with [compensation] joint_friction = "off" (the Coulomb joint
     friction flips at the sway's reversals): the steps settled in 1.19 / 1.30 s (medians), overshoot 6.6 / 10.1 %,
-    the table's hold dipped -2.2 / -3.4 N at the reversals."""
+    the table's hold dipped -2.2 / -3.4 N at the reversals; with robot.joint_coulomb = false as well, 0.21 /
+    0.18 s."""
     import copy
     import tomllib
     from multicontact.scenario import parse_scenario
@@ -94,3 +95,9 @@ def test_g1_hands_without_the_friction_compensation():
     assert (round(max(table["os"]), 1), round(max(wall["os"]), 1)) == (6.6, 10.1)
     t, e = L["t"], L["f_true"][:, 0] - L["f_desired"][:, 0]
     assert [round(float(e[(t > a) & (t < b)].min()), 1) for a, b in ((11, 13), (15, 17))] == [-2.2, -3.4]
+    # the cause: without the plant's Coulomb joint friction (and no compensation) the steps meet the design
+    d["robot"]["joint_coulomb"] = False
+    sc = parse_scenario(copy.deepcopy(d), sc0.path)
+    m = compute_metrics(annotate(run_scenario(sc, progress=False).log, sc))
+    table, wall = _steps(m["contacts"]["table"]), _steps(m["contacts"]["wall"])
+    assert (round(table["median"], 2), round(wall["median"], 2)) == (0.21, 0.18)
