@@ -235,7 +235,7 @@ int sturmCount(const double* d, const double* e, int n, double x) {
 // G = C^-1 when every eigenvalue of C is >= t (then the damped inverse is the exact one):
 // Cholesky, and trace(C^-1) <= 1 / t as the test (1 / e_min <= trace(C^-1)). False otherwise.
 bool exactInverse(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
-                  RobustInverseWorkspace& ws, double t, double* trace_inv = nullptr) {
+                  RobustInverseWorkspace& ws, double t) {
   const int m = static_cast<int>(C.rows());
   auto Lt = ws.L.topLeftCorner(m, m);
   if (!factorInOrder(C, Lt, t, false, nullptr, nullptr)) return false;
@@ -243,7 +243,6 @@ bool exactInverse(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::
   const double ti = invertFactor(Lt, Linv, m);
   if (!(ti * t <= 1.0)) return false;
   productFromInverse(Linv, nullptr, m, G);
-  if (trace_inv) *trace_inv = ti;
   return true;
 }
 
