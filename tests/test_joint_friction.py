@@ -78,6 +78,15 @@ def test_compensation_torque():
     v = np.linspace(-0.05, 0.05, 2001)
     out = np.array([f.torque(np.array([x, x]), np.array([0.0, 0.0]))[0] for x in v])
     assert np.max(np.abs(np.diff(out))) < 0.02
+    # the blend everywhere (the header's formula; the code's single expm1 form of w and tanh(v / v_s)),
+    # from near rest (where 1 - w cancels) to fully moving, both signs
+    v = np.concatenate([-np.geomspace(1e-12, 2.0, 400), [0.0], np.geomspace(1e-12, 2.0, 400)])
+    a = np.linspace(-0.3, 0.3, v.size)
+    got = np.array([f.torque(np.array([x, x]), np.array([y, y])) for x, y in zip(v, a)])
+    w = np.exp(-np.abs(v) / 0.01)
+    phi = (1.0 - w) * np.tanh(v / 0.01) + w * np.tanh(a / 0.1)
+    np.testing.assert_allclose(got[:, 0], 0.8 * (2.0 * phi + 0.5 * v), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(got[:, 1], 0.8 * phi, rtol=1e-12, atol=1e-15)
     # non-finite input: zero on that joint
     assert f.torque(np.array([np.nan, 0.0]), np.array([0.0, 1.0]))[0] == 0.0
 

@@ -12,6 +12,8 @@ ContactSpace::ContactSpace(int nv, int n)
       max_size(VectorXd::Zero(n)),
       size(VectorXd::Zero(n)),
       W(RowMatrixXd::Zero(n, nv)),
+      lo(n, 0),
+      hi(n, nv),
       Lambda_inv(MatrixXd::Zero(n, n)),
       Lambda(MatrixXd::Zero(n, n)),
       mu_p(VectorXd::Zero(n)),
@@ -22,8 +24,8 @@ ContactSpace::ContactSpace(int nv, int n)
       inv(n) {}
 
 void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowMatrixXd& J,
-                 RowMatrixXd& W, Eigen::Ref<MatrixXd> M, Eigen::Ref<VectorXd> t,
-                 SupportSpace* ss) {
+                 RowMatrixXd& W, Eigen::Ref<MatrixXd> M, Eigen::Ref<VectorXd> t, std::vector<int>& lo,
+                 std::vector<int>& hi, SupportSpace* ss) {
   const bool supported = ss && ss->m > 0;
   const Eigen::RowVectorXd& bias = supported ? ss->e : rd.h_w;
   const int nv = static_cast<int>(J.cols());
@@ -54,6 +56,17 @@ void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowM
     t(i) = W.row(i).dot(bias);
   }
   if (supported) projectOnSupports(*ss, k, W);
+  // A row of W is zero outside its link's ancestors (the solve pushes y_i into ancestors only;
+  // with supports, wherever the projection leaves it zero): W_i . W_j runs over the overlap of
+  // the two rows' nonzero columns [lo, hi). Rows on branches that share no joint give exact
+  // zeros without a product, as the full dot of their exact-zero terms does.
+  for (int i = 0; i < k; ++i) {
+    const double* w = W.row(i).data();
+    int a = 0, b = nv;
+    while (a < nv && w[a] == 0.0) ++a;
+    while (b > a && w[b - 1] == 0.0) --b;
+    lo[i] = a, hi[i] = b;
+  }
   for (int i = 0; i < k; ++i) {
     if (copyOf(i) >= 0) {  // M's row i is row same[i]'s (j < i read back by symmetry)
       const int p = same[i];
@@ -61,7 +74,10 @@ void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowM
       M(i, i) = M(p, p);
       continue;
     }
-    for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = W.row(i).dot(W.row(j));
+    for (int j = 0; j <= i; ++j) {
+      const int a = std::max(lo[i], lo[j]), n = std::min(hi[i], hi[j]) - a;
+      M(i, j) = M(j, i) = n > 0 ? W.row(i).segment(a, n).dot(W.row(j).segment(a, n)) : 0.0;
+    }
   }
 }
 
@@ -74,7 +90,7 @@ void computeContactSpace(const RobotModel& model, const RobotData& rd, ContactSp
   }
   auto t = cs.tmp.head(m);
   auto Linv = cs.Lambda_inv.topLeftCorner(m, m);
-  projectRows(model, rd, m, cs.Jc, cs.W, Linv, t, ss);      // eq. 6, and J_c A^-1 (b + g)
+  projectRows(model, rd, m, cs.Jc, cs.W, Linv, t, cs.lo, cs.hi, ss);  // eq. 6, and J_c A^-1 (b + g)
   auto Lambda = cs.Lambda.topLeftCorner(m, m);
   auto max_size = cs.max_size.head(m);
   for (int i = 0; i < m; ++i) max_size(i) = cs.angular(i) > 0 ? rank.max_inertia : rank.max_mass;

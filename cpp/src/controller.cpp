@@ -138,7 +138,6 @@ ControllerData::ControllerData(const ControllerModel& model)
       friction_acc(VectorXd::Zero(model.robot->nv())),
       friction_v(VectorXd::Zero(model.robot->na())),
       friction_a(VectorXd::Zero(model.robot->na())),
-      friction_llt(model.robot->nv()),
       friction_fd_prev(VectorXd::Zero(model.options.max_contact_rows)),
       tangential(model.contacts.size()),
       tau_tangential(VectorXd::Zero(model.robot->na())),
@@ -323,11 +322,16 @@ void postureTerm(const RobotModel& robot, ControllerData& d, bool with_w0, Vecto
   }
   auto a = d.pa.head(m);
   auto b = d.pb.head(m);
-  for (int i = 0; i < m; ++i) a(i) = cs.W.row(i).dot(y.transpose());
+  // a row of W (V) times y over its nonzero columns [lo, hi) (projectRows)
+  auto rowDot = [&](const RowMatrixXd& W, const std::vector<int>& lo, const std::vector<int>& hi, int i) {
+    const int n = hi[i] - lo[i];
+    return n > 0 ? W.row(i).segment(lo[i], n).dot(y.segment(lo[i], n).transpose()) : 0.0;
+  };
+  for (int i = 0; i < m; ++i) a(i) = rowDot(cs.W, cs.lo, cs.hi, i);
   if (k > 0) {
     auto s = d.s.head(k);
     auto Jw0 = ms.tmp.head(k);  // free again after eq. 23
-    for (int i = 0; i < k; ++i) Jw0(i) = ms.V.row(i).dot(y.transpose());
+    for (int i = 0; i < k; ++i) Jw0(i) = rowDot(ms.V, ms.lo, ms.hi, i);
     if (m > 0) {
       b.noalias() = Lc.lazyProduct(a);
       Jw0.noalias() -= Z.lazyProduct(b);
@@ -526,9 +530,8 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
     }
     if (m > 0) d.friction_acc.noalias() -= Jc.transpose() * cs.f_hat.head(m);
     if (ss.m > 0) d.friction_acc.noalias() -= ss.Js.topRows(ss.m).transpose() * d.actuation.f_gamma.head(ss.m);
-    d.friction_llt.compute(rd.A);
-    if (d.friction_llt.info() == Eigen::Success) {
-      d.friction_llt.solveInPlace(d.friction_acc);
+    {  // A's tree factor, this cycle's (computeDynamics; the cycle stops safely without it)
+      solveTree(rd.L, robot.dofParent(), d.friction_acc);
       for (size_t a = 0; a < act.size(); ++a) d.friction_v(a) = rd.v(act[a]), d.friction_a(a) = d.friction_acc(act[a]);
       jointFrictionTorque(model.joint_friction, d.friction_v, d.friction_a, d.tau_friction);
       const JointFrictionModel& jf = model.joint_friction;

@@ -48,8 +48,11 @@ void jointFrictionTorque(const JointFrictionModel& m, const Eigen::Ref<const Eig
       tau_f[j] = 0.0;
       continue;
     }
-    const double w = std::exp(-std::abs(v) / m.v_s);
-    const double phi = (1.0 - w) * std::tanh(v / m.v_s) + w * std::tanh(a / m.a_s);
+    // one transcendental for w and tanh(v / v_s): with e = expm1(-|v| / v_s), w = 1 + e, 1 - w = -e
+    // and tanh(|v| / v_s) = (1 - w^2) / (1 + w^2) = -e (2 + e) / (1 + w^2), free of cancellation
+    const double e = std::expm1(-std::abs(v) / m.v_s), w = 1.0 + e;
+    const double th = std::copysign(-e * (2.0 + e) / (1.0 + w * w), v);
+    const double phi = -e * th + (w > 0.0 ? w * std::tanh(a / m.a_s) : 0.0);
     tau_f[j] = m.fraction * (m.coulomb[j] * phi + m.viscous[j] * v);
   }
 }

@@ -11,6 +11,8 @@ MotionSpace::MotionSpace(int nv, int n, int nc)
       max_size(VectorXd::Zero(n)),
       free_size(VectorXd::Zero(n)),
       V(RowMatrixXd::Zero(n, nv)),
+      lo(n, 0),
+      hi(n, nv),
       Z(MatrixXd::Zero(n, nc)),
       Lambda_inv(MatrixXd::Zero(n, n)),
       Lambda(MatrixXd::Zero(n, n)),
@@ -30,12 +32,15 @@ void computeMotionSpace(const RobotModel& model, const RobotData& rd, const Cont
   }
   auto t = ms.tmp.head(k);
   auto Linv = ms.Lambda_inv.topLeftCorner(k, k);
-  projectRows(model, rd, k, ms.Jm, ms.V, Linv, t, ss);      // J_m A^-1 J_m^T, J_m A^-1 (b + g)
+  projectRows(model, rd, k, ms.Jm, ms.V, Linv, t, ms.lo, ms.hi, ss);  // J_m A^-1 J_m^T, J_m A^-1 (b + g)
   ms.free_size.head(k) = Linv.diagonal();
   if (m > 0) {
     auto Z = ms.Z.topLeftCorner(k, m);
     for (int i = 0; i < k; ++i)
-      for (int j = 0; j < m; ++j) Z(i, j) = ms.V.row(i).dot(cs.W.row(j));  // J_m A^-1 J_c^T
+      for (int j = 0; j < m; ++j) {  // J_m A^-1 J_c^T over the rows' common nonzero columns
+        const int a = std::max(ms.lo[i], cs.lo[j]), n = std::min(ms.hi[i], cs.hi[j]) - a;
+        Z(i, j) = n > 0 ? ms.V.row(i).segment(a, n).dot(cs.W.row(j).segment(a, n)) : 0.0;
+      }
     auto ZL = ms.ZL.topLeftCorner(k, m);
     ZL.noalias() = Z.lazyProduct(cs.Lambda.topLeftCorner(m, m));
     Linv.noalias() -= ZL.lazyProduct(Z.transpose());            // eq. 19

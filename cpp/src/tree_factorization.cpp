@@ -115,6 +115,26 @@ void rightSolveTree(const RowMatrixXd& L, const DofTree& tree, Eigen::Ref<Eigen:
   }
 }
 
+void solveTree(const RowMatrixXd& L, const DofTree& tree, Eigen::Ref<Eigen::VectorXd> x) {
+  Eigen::Map<Eigen::RowVectorXd> xt(x.data(), x.size());
+  rightSolveTree(L, tree, xt);  // x <- L^-T x (as the row vector x^T L^-1)
+  // L z = x from the root down: row i of L has entries at i and its ancestors only
+  const int n = static_cast<int>(x.size());
+  const bool dense = factorizationOverride() == Factorization::Dense;
+  for (int i = 0; i < n; ++i) {
+    double acc = x(i);
+    if (dense) {
+      acc -= L.row(i).head(i).dot(x.head(i).transpose());
+    } else {
+      for (int a = tree[i]; a >= 0; a = tree[tree.runStart(a)]) {
+        const int s = tree.runStart(a);
+        acc -= L.row(i).segment(s, a - s + 1).dot(x.segment(s, a - s + 1).transpose());
+      }
+    }
+    x(i) = acc / L(i, i);
+  }
+}
+
 void multiplyTree(const RowMatrixXd& L, const DofTree& tree,
                   const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> y) {
   const int n = static_cast<int>(x.size());

@@ -10,6 +10,8 @@
 // Neither A^-1 nor N_c^T is formed in the servo loop: N_c^T y = y - J_c^T Lambda_c J_c A^-1 y.
 #pragma once
 
+#include <vector>
+
 #include "multicontact/linalg.hpp"
 #include "multicontact/robot_model.hpp"
 #include "multicontact/supports.hpp"
@@ -27,6 +29,7 @@ struct ContactSpace {
   VectorXd max_size;     ///< per row: largest effective mass [kg] or inertia [kg m^2]
   VectorXd size;         ///< diag(Lambda_c^-1): each row's own size (scaling reference)
   RowMatrixXd W;         ///< max_rows x nv: J_c L^-1
+  std::vector<int> lo, hi;  ///< per row, the columns [lo, hi) that hold W's nonzeros (projectRows)
   MatrixXd Lambda_inv;   ///< eq. 6
   MatrixXd Lambda;       ///< Lambda_c (rank-robust inverse, linalg.hpp)
   VectorXd mu_p;         ///< mu_c + p_c (eq. 9 + 10)
@@ -42,10 +45,11 @@ struct ContactSpace {
 /// and t = W h_w^T = J A^-1 (b + g). Shared by the contact space (eq. 6) and the motion
 /// space (eq. 19). With supports (ss->m > 0), in the support-consistent space
 /// (supports.hpp): t = W e^T = J P h + J A^-1 J_s^T Lambda_s J_s_dot v, then W <- W' (the
-/// rows projected on null(W_s)) and M = W' W'^T = J P J^T. Allocation-free.
+/// rows projected on null(W_s)) and M = W' W'^T = J P J^T. lo, hi (at least k entries): per
+/// row, the columns [lo, hi) that hold W's nonzeros. Allocation-free.
 void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowMatrixXd& J,
-                 RowMatrixXd& W, Eigen::Ref<MatrixXd> M, Eigen::Ref<VectorXd> t,
-                 SupportSpace* ss = nullptr);
+                 RowMatrixXd& W, Eigen::Ref<MatrixXd> M, Eigen::Ref<VectorXd> t, std::vector<int>& lo,
+                 std::vector<int>& hi, SupportSpace* ss = nullptr);
 
 /// Given the first m rows of cs.Jc and cs.Jc_dot_qdot: W, Lambda_c^-1, Lambda_c,
 /// mu_c + p_c (with supports: in the support-consistent space). Allocation-free.

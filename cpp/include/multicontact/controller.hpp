@@ -35,7 +35,6 @@
 // model and its data in step; add_* return handles that the setters accept (names too).
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -165,7 +164,6 @@ struct ControllerData {
   VectorXd tau_friction;                ///< n_a: the compensation added this cycle
   VectorXd friction_acc;                ///< nv: q_ddot_cmd = A^-1 (Gamma - h - J_c^T f_c_hat)
   VectorXd friction_v, friction_a;      ///< n_a scratch
-  Eigen::LLT<MatrixXd> friction_llt;    ///< A's factor (sized once)
   VectorXd friction_fd_prev;            ///< last cycle's f_desired (edge_fraction's edges)
   int friction_fd_rows = -1;            ///< its rows (-1: none yet; a changed count is no edge)
   double friction_edge_w = 0.0;         ///< edge_fraction's weight, 1 at an edge, decaying

@@ -25,6 +25,7 @@ struct MotionSpace {
   VectorXd max_size;     ///< per row: largest effective mass [kg] or inertia [kg m^2]
   VectorXd free_size;    ///< diag(J_m A^-1 J_m^T): the rows' size before the projection
   RowMatrixXd V;         ///< max_rows x nv: J_m L^-1
+  std::vector<int> lo, hi;  ///< per row, the columns [lo, hi) that hold V's nonzeros (projectRows)
   MatrixXd Z;            ///< max_rows x max_contact_rows: J_m A^-1 J_c^T
   MatrixXd Lambda_inv;   ///< eq. 19
   MatrixXd Lambda;       ///< Lambda_mc

@@ -62,6 +62,11 @@ bool factorTreeLTL(RowMatrixXd& H, const DofTree& tree, Factorization how = Fact
 /// In place: x <- x L^-1 (x is a row vector of size n; L as left by factorTreeLTL).
 void rightSolveTree(const RowMatrixXd& L, const DofTree& tree, Eigen::Ref<Eigen::RowVectorXd> x);
 
+/// In place: x <- A^-1 x = L^-1 (L^-T x) (x a column vector of size n; L as left by
+/// factorTreeLTL): a right-solve with x^T, then a forward substitution over each row's
+/// ancestors. O(n d), allocation-free.
+void solveTree(const RowMatrixXd& L, const DofTree& tree, Eigen::Ref<Eigen::VectorXd> x);
+
 /// y = L x (x, y column vectors of size n; y must not alias x). Row i of L has entries only
 /// at i and its ancestors: O(n d).
 void multiplyTree(const RowMatrixXd& L, const DofTree& tree,
