@@ -2,9 +2,10 @@
 // (crba + nonLinearEffects + computeJointJacobians, the floor) and against the dense
 // comparator (the same controller with A factored by a dense Cholesky and every row solved
 // densely: the first implementation's linear algebra, O(n^3)), on the same states, in one
-// process; set-ups of bench/setups.hpp: the robots, the generated chains and trees of 6-96 DOF,
-// and their rank-deficient variants (one degenerate row, half the rows degenerate: copies
-// of contacts, and half the rows nearly degenerate: copies 1 um away).
+// process; set-ups of bench/setups.hpp: the robots (the floating G1 also with its scene's joint
+// friction compensation), the generated chains and trees of 6-96 DOF, and their rank-deficient
+// variants (one degenerate row, half the rows degenerate: copies of contacts, and half the rows
+// nearly degenerate: copies 1 um away).
 //   cmake -S . -B build/bench -G Ninja -DMULTICONTACT_CPP_TESTS=ON && \
 //   cmake --build build/bench --target bench_cycle && build/bench/bench_cycle [rounds] [filter]
 // (bench/run_cpp_bench.sh does exactly this; filter: all, or a set-up group (puma, humanoid,
@@ -269,6 +270,16 @@ int main(int argc, char** argv) {
   robot("ur5", [&] { return mcbench::ur5(); });
   robot("g1 fixed", [&] { return mcbench::g1(false); });
   robot("g1 floating", [&] { return mcbench::g1(true); });
+  if (wanted(filter, "g1 floating friction")) {  // the same with the G1 scene's joint friction compensation
+    auto s = mcbench::g1(true);                     // (nominal only: its rank variants are the G1's)
+    const int na = s.robot->nv() - 6;
+    JointFrictionModel f;
+    f.coulomb = VectorXd::Constant(na, 0.1);  // the G1 MJCF's frictionloss and damping
+    f.viscous = VectorXd::Constant(na, 0.1);
+    s.ctrl->setJointFriction(f);
+    s.name += ", joint friction compensation";
+    results.push_back(run(s, rounds));
+  }
   robot("talos fixed", [&] { return mcbench::talos(false); });
   robot("talos floating", [&] { return mcbench::talos(true); });
   const std::vector<int> sizes = {6, 12, 24, 48, 96};
