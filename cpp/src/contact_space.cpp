@@ -74,10 +74,7 @@ void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowM
       M(i, i) = M(p, p);
       continue;
     }
-    for (int j = 0; j <= i; ++j) {
-      const int a = std::max(lo[i], lo[j]), n = std::min(hi[i], hi[j]) - a;
-      M(i, j) = M(j, i) = n > 0 ? W.row(i).segment(a, n).dot(W.row(j).segment(a, n)) : 0.0;
-    }
+    for (int j = 0; j <= i; ++j) M(i, j) = M(j, i) = overlapDot(W, i, lo[i], hi[i], W, j, lo[j], hi[j]);
   }
 }
 

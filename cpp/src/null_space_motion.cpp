@@ -37,10 +37,8 @@ void computeMotionSpace(const RobotModel& model, const RobotData& rd, const Cont
   if (m > 0) {
     auto Z = ms.Z.topLeftCorner(k, m);
     for (int i = 0; i < k; ++i)
-      for (int j = 0; j < m; ++j) {  // J_m A^-1 J_c^T over the rows' common nonzero columns
-        const int a = std::max(ms.lo[i], cs.lo[j]), n = std::min(ms.hi[i], cs.hi[j]) - a;
-        Z(i, j) = n > 0 ? ms.V.row(i).segment(a, n).dot(cs.W.row(j).segment(a, n)) : 0.0;
-      }
+      for (int j = 0; j < m; ++j)  // J_m A^-1 J_c^T
+        Z(i, j) = overlapDot(ms.V, i, ms.lo[i], ms.hi[i], cs.W, j, cs.lo[j], cs.hi[j]);
     auto ZL = ms.ZL.topLeftCorner(k, m);
     ZL.noalias() = Z.lazyProduct(cs.Lambda.topLeftCorner(m, m));
     Linv.noalias() -= ZL.lazyProduct(Z.transpose());            // eq. 19

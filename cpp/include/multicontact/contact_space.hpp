@@ -10,6 +10,7 @@
 // Neither A^-1 nor N_c^T is formed in the servo loop: N_c^T y = y - J_c^T Lambda_c J_c A^-1 y.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "multicontact/linalg.hpp"
@@ -50,6 +51,14 @@ struct ContactSpace {
 void projectRows(const RobotModel& model, const RobotData& rd, int k, const RowMatrixXd& J,
                  RowMatrixXd& W, Eigen::Ref<MatrixXd> M, Eigen::Ref<VectorXd> t, std::vector<int>& lo,
                  std::vector<int>& hi, SupportSpace* ss = nullptr);
+
+/// Row i of A times row j of B over the overlap of their nonzero columns [lo, hi) (projectRows'
+/// ranges): exact zeros elsewhere, so this is the full dot product.
+inline double overlapDot(const RowMatrixXd& A, int i, int a_lo, int a_hi, const RowMatrixXd& B, int j, int b_lo,
+                         int b_hi) {
+  const int a = std::max(a_lo, b_lo), n = std::min(a_hi, b_hi) - a;
+  return n > 0 ? A.row(i).segment(a, n).dot(B.row(j).segment(a, n)) : 0.0;
+}
 
 /// Given the first m rows of cs.Jc and cs.Jc_dot_qdot: W, Lambda_c^-1, Lambda_c,
 /// mu_c + p_c (with supports: in the support-consistent space). Allocation-free.
