@@ -43,10 +43,10 @@ def test_g1_hands_figures():
     assert round(1e3 * max(t[f"left_hand_tangent[{i}]"]["rms_error"] for i in range(2)), 1) == 0.1
     assert max(t[f"pelvis_orientation[{i}]"]["max_error"] for i in range(3)) <= 3.85e-3
     table, wall = _steps(m["contacts"]["table"]), _steps(m["contacts"]["wall"])
-    assert (table["settled"], table["steps"]) == (4, 4) and round(table["median"], 2) == 0.27
+    assert (table["settled"], table["steps"]) == (4, 4) and round(table["median"], 3) == 0.265
     assert round(max(table["ts"]), 2) == 0.38  # every table step
     assert round(max(table["os"]), 1) == 2.6 and round(table["coupling"], 2) == 0.61
-    assert (wall["settled"], wall["steps"]) == (4, 4) and round(wall["median"], 2) == 0.17
+    assert (wall["settled"], wall["steps"]) == (4, 4) and round(wall["median"], 3) == 0.175
     assert round(max(wall["ts"][:3]), 2) == 0.18 and round(wall["ts"][3], 1) == 2.9  # the last: the sway stops at 19 s
     assert round(max(wall["os"]), 1) == 3.8 and round(wall["coupling"], 2) == 0.25
     assert max(table["ss"], wall["ss"]) <= 0.09
