@@ -121,3 +121,17 @@ def test_the_readme_fidelity_table_is_todays():
         stale = [ln for ln in table.splitlines()[2:] if ln not in have]
         pytest.fail("README's fidelity table is stale (`multicontact fidelity -o FILE`); today's rows not in it:\n"
                     + "\n".join(stale))
+
+
+def test_the_readme_fault_table_is_todays():
+    """The README's fault table (issue 10) is `python -m multicontact.fault_table`'s: the fault campaign with
+    and without its protections, both on today's code (~8 s on 2 cores). Its 'before' cases that diverge
+    without the limits are chaotic: a change of the code's rounding moves them, and this fails until the
+    README says the new figures."""
+    from multicontact.fault_table import HEADER, fault_table
+    table = fault_table()
+    lines = README.read_text().splitlines()
+    i = lines.index(HEADER)
+    have = lines[i:i + len(table)]
+    stale = [f"README: {h}\ntoday:  {t}" for h, t in zip(have, table) if h != t]
+    assert not stale, "README's fault table is stale (`python -m multicontact.fault_table`):\n" + "\n".join(stale)
