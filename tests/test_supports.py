@@ -250,3 +250,29 @@ def test_handles_are_accepted_where_names_are():
     # a new task does not take the removed one's handle
     ht2 = ctrl.add_com_task("com", [[0, 0, 1]], 10.0, 2.0)
     assert ht2.id != ht.id
+
+
+def test_dependent_support_rows_are_reported():
+    """SUPPORT_RANK_DEFICIENT: at the neutral pose every limb hangs straight, so both soles' and both hands'
+    vertical velocities are the base's v_z + (w x r)_z alone, four rows in a 3-dimensional span: the support
+    matrix (two plane feet, two hand points, 18 rows) has rank 17. The bit is set, the damped inverse
+    keeps everything finite; bent elbows make the hands' rows independent and the bit goes."""
+    robot = mc.RobotModel.from_file(mc.model_path("humanoid31_floating"))
+
+    def four_supports(q):
+        c = mc.Controller(robot)
+        for side in ("left", "right"):
+            c.add_plane_support(side[0], f"{side}_foot", [0.02, 0, -0.1], half_size=(0.1, 0.05))
+            c.add_point_support(f"{side}_hand", f"{side}_hand", [0, 0, -0.06])
+        return run(c, q), c
+
+    q = robot.neutral()
+    status, c = four_supports(q)
+    assert status & S.SUPPORT_RANK_DEFICIENT, mc.describe_status(status)
+    r = c.support_report
+    assert (r["rows"], r["rank"]) == (18, 17) and r["regularized"]
+    assert np.isfinite(c.tau).all() and np.isfinite(c.support_forces).all()
+    for side in ("left", "right"):
+        q[7 + robot.joint_names.index(f"{side}_elbow")] = -1.0
+    status, c = four_supports(q)
+    assert not status & S.SUPPORT_RANK_DEFICIENT and c.support_report["rank"] == 18, mc.describe_status(status)
