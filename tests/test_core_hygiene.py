@@ -197,6 +197,14 @@ def test_the_per_cycle_reference_updates_never_raise_and_keep_the_last_good_refe
     assert c.update(Q0, np.zeros(6), none, none) & flag
     np.testing.assert_allclose(c.task_error, good, atol=1e-12)  # the previous references
     assert c.update(Q0, np.zeros(6), none, none) == 0  # flagged once
+    # the set_ forms raise, naming the task and the value, and keep the reference too
+    for x, xd, what in ((np.array([np.nan]), z, "x_d"), (np.array([0.1]), np.array([np.inf]), "xdot_d")):
+        with pytest.raises(ValueError, match=f"motion task 'j4': {what} is not finite"):
+            c.set_task_reference("j4", x, xd, z)
+    with pytest.raises(ValueError, match="motion task 'tool'"):
+        c.set_orientation_reference("tool", np.full((3, 3), np.nan), np.zeros(3), np.zeros(3))
+    assert c.update(Q0, np.zeros(6), none, none) == 0
+    np.testing.assert_allclose(c.task_error, good, atol=1e-12)
 
 
 def test_status_names_are_one_table_of_single_bits():
