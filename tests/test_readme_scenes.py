@@ -1,5 +1,5 @@
 """The README's figures of the shipped scenes beyond the paper's (the G1 humanoid's table, the Panda's
-whole-arm sentence) are what today's full, seeded runs give: a change that moves one fails here until
+whole-arm sentence, the life-cycle scenes' table) are what today's full, seeded runs give: a change that moves one fails here until
 the README says the new figure (`multicontact run g1_hands`, `multicontact run panda_whole_arm`)."""
 import numpy as np
 import pytest
@@ -101,3 +101,35 @@ def test_g1_hands_without_the_friction_compensation():
     m = compute_metrics(annotate(run_scenario(sc, progress=False).log, sc))
     table, wall = _steps(m["contacts"]["table"]), _steps(m["contacts"]["wall"])
     assert (round(table["median"], 2), round(wall["median"], 2)) == (0.21, 0.18)
+
+
+def test_the_lifecycle_scenes_figures():
+    """The README's life-cycle table (make_contact, lose_contact; the scenes' own seeds, noise on): the
+    figures of its default runs, as quoted (the variants it quotes beside them, without noise, other seeds,
+    the command in full at once, are one-off runs; tests/test_lifecycle_scenarios.py checks the goals)."""
+    from multicontact.counterfactual import paired_lifecycle_metrics
+    from multicontact.experiment import Experiment
+
+    def run(name, contact):
+        sc = load_scenario(name)
+        L = Experiment(sc).run().log
+        return L, compute_metrics(L), paired_lifecycle_metrics(sc, L)["lifecycle"][contact]
+
+    def r2(x):
+        return round(float(x), 2)
+
+    L, m, life = run("make_contact", "table")
+    (join,), (rel,) = life["detections"], life["releases"]
+    assert join["delay_periods"] == -1 and r2(join["peak_ratio"]) == 1.10 and round(join["first_peak"], 1) == 11.0
+    assert [r2(join[k]["board"]) for k in ("others_paired", "others_paired_before", "others")] == [0.14, 0.11, 0.68]
+    assert [r2(rel[k]["board"]) for k in ("others_paired", "others_paired_before", "others")] == [0.05, 0.01, 0.03]
+    assert r2(m["torque_limits"]["max_ratio"]) == 0.83 and (L["torque_scaling"] == 1.0).all()
+    L, m, life = run("lose_contact", "board")
+    (first, re), (loss,) = life["detections"], life["losses"]
+    assert (first["delay_periods"], re["delay_periods"], loss["delay_periods"]) == (1, 0, 0) and loss["remade"]
+    assert (r2(first["peak_ratio"]), r2(re["peak_ratio"])) == (1.10, 1.09)
+    assert [r2(loss[k]["table"]) for k in ("others_paired", "others_paired_before", "others")] == [0.30, 0.00, 0.27]
+    assert [r2(re[k]["table"]) for k in ("others_paired", "others_paired_before", "others")] == [0.33, 0.03, 0.54]
+    last = L["t"] > L["t"][-1] - 0.3
+    assert (round(L["f_true"][last, 1].mean(), 1), round(L["f_true"][last, 0].mean(), 1)) == (9.4, 9.9)
+    assert r2(m["torque_limits"]["max_ratio"]) == 0.85
