@@ -60,6 +60,13 @@ def test_g1_hands_figures():
     assert [round(float(ft[w].max()), 2) for w in near] == [1.25, 1.82]
     assert max(ft[(t > 9.3) & (t < 11)].max(), ft[(t > 13.3) & (t < 15)].max()) < 1.17  # the other holds: 0.95-1.16 N
     assert round((ft[near[1]] / fn[near[1]]).max(), 2) >= 0.30 and 1e3 * np.abs(L["slip_speed"][near[1], 0]).max() > 2.9
+    # no status bit in the whole run, and no joint nearer its range than 0.22 rad (the robot file's limits)
+    import multicontact as mc
+    assert (L["status"] == 0).all()
+    robot = mc.RobotModel.from_file(mc.model_path("g1"))
+    q = L["q"][:, 7:]
+    lo, hi = np.asarray(robot.lower_limits)[7:], np.asarray(robot.upper_limits)[7:]
+    assert round(float(np.minimum(q - lo, hi - q).min()), 2) == 0.22
 
 
 def test_panda_whole_arm_figures():
