@@ -537,6 +537,15 @@ def test_a_recontacts_ramp_starts_at_the_share_of_the_approach_speed(share):
         assert a == b
     else:
         assert abs(a) < abs(b)
+    # the share applied, cycle by cycle: a0 + (1 - a0) min(t / recontact_ramp_time, 1), t = k periods after the
+    # touch (contact_command_share); without the ramp always 1
+    for k in range(1, 111):
+        if k > 1:
+            cycle(8.0)
+        want = share + (1.0 - share) * min(k * 0.002 / 0.2, 1.0)
+        assert on.contact_command_share("tip") == pytest.approx(want, abs=1e-12), k
+        assert off.contact_command_share("tip") == 1.0
+    assert on.contact_phase("tip") == Ph.LOADED
 
 
 def test_a_recontact_after_a_loss_ramps_its_command_in():

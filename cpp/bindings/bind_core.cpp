@@ -713,6 +713,8 @@ void bind_core(nb::module_& m) {
            "Ramp the force to 0, then the row leaves the contact space (free).")
       .def("contact_phase", [](const Controller& c, const std::string& n) { return c.contactPhase(n); },
            "contact"_a)
+      .def("contact_command_share", [](const Controller& c, const std::string& n) { return c.contactCommandShare(n); },
+           "contact"_a, "The share of the row's force-control command applied this cycle (1, or a re-contact's ramp).")
       .def("set_torque_limits", [](Controller& c, const VectorXd& l) { c.setTorqueLimits(l); }, "limits"_a,
            "|tau| limits per actuated DOF (n_a values, > 0; inf: none). Default: the robot file's (robot.effort_limit).")
       // --- joint friction compensation (joint_friction.hpp) ---

@@ -1020,6 +1020,10 @@ ContactPhase Controller::contactPhase(const std::string& contact) const {
   return data_.contacts[i].life.phase;
 }
 
+double Controller::contactCommandShare(const std::string& contact) const {
+  return data_.contacts[contactIndex(contact)].life.authority;
+}
+
 // --- torque limits and the safe stop ------------------------------------------------
 
 void Controller::setTorqueLimits(const VectorXd& limits) {

@@ -311,6 +311,9 @@ class Controller {
   /// lost: free at once; free, releasing: nothing.
   void release(const std::string& contact);
   ContactPhase contactPhase(const std::string& contact) const;
+  /// The share of the row's force-control command applied this cycle (contact_lifecycle.hpp:
+  /// 1, or a re-contact's ramp a0 + (1 - a0) min(t / recontact_ramp_time, 1)).
+  double contactCommandShare(const std::string& contact) const;
 
   // --- torque limits and the safe stop ---------------------------------------------------
   /// Per actuated DOF |tau| limits (n_a values, > 0, +inf: none). Default: the robot file's.
