@@ -150,3 +150,32 @@ def test_run_pairs_the_life_cycle_events(tmp_path):
     assert set(loss["others_paired"]) == {"table"} and loss["others_paired_before"]["table"] < 0.05
     assert loss["others_paired"]["table"] != loss["others"]["table"]
     assert "lost at" in r.stdout and "paired with the run without it" in r.stdout
+
+
+def test_scene_errors_are_one_line(tmp_path):
+    """Scene files MuJoCo or the estimators refuse: one line naming the file and the key, exit 2 (an audit found
+    tracebacks): a box on the robot against a box object (no estimator for that pair), a capsule whose two ends
+    coincide (MuJoCo's compile error, two lines of its own), a robot file MuJoCo cannot parse (a multi-line
+    message)."""
+    import shutil
+    src = (ROOT / "examples" / "own_robot" / "scenario.toml").read_text()
+    sphere = 'type = "sphere"\npos = [0.17, 0.0, 0.0]       # in the link frame\nradius = 0.02'
+    assert sphere in src
+    cases = {"box": (src.replace(sphere, 'type = "box"\npos = [0.17, 0.0, 0.0]\nhalf_sizes = [0.02, 0.02, 0.02]'),
+                     "[contacts[0]] contact 'tip', geometry 'tip' on object 'table': no contact estimator for a robot "
+                     "box against an object box"),
+             "capsule": (src.replace(sphere, 'type = "capsule"\nfromto = [0.17, 0, 0, 0.17, 0, 0]\nradius = 0.02'),
+                         "[geometry] MuJoCo cannot compile the scene: Error: fromto points too close in geom"),
+             "xml": (src, "[robot.model] MuJoCo cannot load")}
+    for name, (text, want) in cases.items():
+        d = tmp_path / name
+        d.mkdir()
+        shutil.copy(ROOT / "examples" / "own_robot" / "arm.xml", d / "arm.xml")
+        if name == "xml":
+            (d / "arm.xml").write_text('<mujoco><worldbody><body name="a"><geom size="0.1" size="0.2"/></body>'
+                                       '</worldbody></mujoco>')
+        (d / "scenario.toml").write_text(text)
+        r = _cli("validate", str(d / "scenario.toml"))
+        assert r.returncode == 2, (name, r.returncode, r.stderr)
+        assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, (name, r.stderr)
+        assert want in r.stderr and str(d / "scenario.toml") in r.stderr, (name, r.stderr)

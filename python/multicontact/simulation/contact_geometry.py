@@ -481,6 +481,11 @@ def _lookup(robot_shape, object_shape):
                          f"{', '.join(SUPPORTED_PAIRS)}") from None
 
 
+def check_pair(robot_shape, object_shape) -> None:
+    """ValueError naming both kinds and the supported pairs if no estimator handles this pair."""
+    _lookup(robot_shape, object_shape)
+
+
 def _check_tol(tol):
     tol = float(tol)
     if not (np.isfinite(tol) and tol >= 0.0):

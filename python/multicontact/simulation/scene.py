@@ -50,6 +50,19 @@ class SceneError(ValueError):
         super().__init__(f"[{key}] {message}")
 
 
+def _one_line(e) -> str:
+    """An error's message on one line (MuJoCo's name the element on a line of their own)."""
+    return "; ".join(x.strip() for x in str(e).splitlines() if x.strip())
+
+
+def _compile(spec, key: str):
+    """spec.compile(), MuJoCo's refusal as a SceneError on ``key`` (e.g. a capsule whose ends coincide)."""
+    try:
+        return spec.compile()
+    except ValueError as e:
+        raise SceneError(key, f"MuJoCo cannot compile the scene: {_one_line(e)}") from None
+
+
 @dataclass
 class RobotGeometry:
     name: str
@@ -243,7 +256,7 @@ class Scene:
         except SceneError:
             raise
         except (ValueError, OSError) as e:
-            raise SceneError("robot.model", f"MuJoCo cannot load {self.robot_file}: {e}") from None
+            raise SceneError("robot.model", f"MuJoCo cannot load {self.robot_file}: {_one_line(e)}") from None
         self.nq, self.nv = int(m0.nq), int(m0.nv)
         # a floating base: a free joint on a child of the world, first in qpos / qvel; the
         # actuated joints (hinge / slide) follow.  MuJoCo's free joint: qpos [p, qw qx qy qz],
@@ -278,7 +291,7 @@ class Scene:
             g.solimp = CONTACT_SOLIMP
             g.friction = [0.0, 0.0, 0.0]
         self._add_robot_geometry(spec, m0)
-        m1 = spec.compile()
+        m1 = _compile(spec, "geometry")
         d1 = mujoco.MjData(m1)
         d1.qpos[:self.nq] = self.q0
         mujoco.mj_kinematics(m1, d1)
@@ -299,8 +312,15 @@ class Scene:
         self.sensors = {}
         for name, s in sc.sensors.items():
             self._add_sensor(spec, name, s, m1)
+        # every contact's pair of shapes has an estimator (the sensing's and the loop's contact point)
+        for i, c in enumerate(sc.contacts):
+            try:
+                cg.check_pair(self.geometry[c.geometry].model_shape, self.objects[c.object].shape)
+            except ValueError as e:
+                raise SceneError(f"contacts[{i}]", f"contact {c.name!r}, geometry {c.geometry!r} on object "
+                                 f"{c.object!r}: {e}") from None
         self.spec = spec
-        self.model = spec.compile()
+        self.model = _compile(spec, "objects")
         m = self.model
         for name, s in self.sensors.items():
             if s.type == "force_torque":
