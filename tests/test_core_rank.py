@@ -70,7 +70,7 @@ def test_more_rows_than_dof(robot):
     ctrl = mc.Controller(robot)
     ctrl.add_plane_contact("p1", "link6", [0, 0, 0.1], [0, 0, -1], [1, 0, 0], [0, 1, 0])
     ctrl.add_plane_contact("p2", "link6", [0, 0.1, 0.1], [0, -1, 0], [1, 0, 0], [0, 0, 1])
-    with pytest.raises(ValueError, match="7 rows.*6 degrees of freedom"):
+    with pytest.raises(ValueError, match=r"the active contacts \[p1 \(3\), p2 \(3\), x \(1\)\] have 7 rows.*6 degrees of freedom"):
         ctrl.add_point_contact("x", "link6", [0, 0, 0], [1, 0, 0])
     # re-activating a contact is checked the same way
     ctrl.set_contact_active("p2", False)

@@ -60,7 +60,11 @@ void checkControllability(const RobotModel& model, const std::vector<Contact>& c
   const int m = activeRows(contacts);
   if (m > model.nv()) {
     std::ostringstream os;
-    os << "the active contacts have " << m << " rows but the robot has only " << model.nv()
+    os << "the active contacts [";
+    const char* sep = "";
+    for (const auto& c : contacts)
+      if (c.active) os << sep << c.name << " (" << c.rows() << ")", sep = ", ";
+    os << "] have " << m << " rows but the robot has only " << model.nv()
        << " degrees of freedom: at most " << model.nv() << " contact forces can be controlled";
     throw std::invalid_argument(os.str());
   }

@@ -45,8 +45,16 @@ void checkRowBudget(const RobotModel& model, const std::vector<Contact>& contact
   const int ms = activeSupportRows(supports), mc = activeRows(contacts);
   if (ms + mc > model.nv()) {
     std::ostringstream os;
-    os << "the active supports (" << ms << " rows) and contacts (" << mc << " rows) have "
-       << ms + mc << " rows but the robot has only " << model.nv() << " degrees of freedom";
+    os << "the active supports [";
+    const char* sep = "";
+    for (const auto& s : supports)
+      if (s.active) os << sep << s.name << " (" << s.rows() << ")", sep = ", ";
+    os << "] (" << ms << " rows) and contacts [";
+    sep = "";
+    for (const auto& c : contacts)
+      if (c.active) os << sep << c.name << " (" << c.rows() << ")", sep = ", ";
+    os << "] (" << mc << " rows) have " << ms + mc << " rows but the robot has only " << model.nv()
+       << " degrees of freedom";
     throw std::invalid_argument(os.str());
   }
   for (size_t i = 0; i < supports.size(); ++i)
