@@ -45,7 +45,8 @@ def test_noise_free_scene_reproduces_the_puma_only_code(name):
     a 1e-10 relative difference that the noise-free 4.1 run's stick-slip amplifies (one
     servo sample of settling on the board, 1.3e-4 of the table's RMS while moving). The AOBs
     use the PUMA-only code's on-line R, the paper's sample variance of the readings (today's
-    default, second differences, aob.md section 9, moves noise-free settling by up to 50 ms)."""
+    default, second differences, aob.md section 9, settles the noise-free steps differently: by up to 0.39 s,
+    and one settles under one of the two only, a one-off run of the three scenes)."""
     m, ref = _metrics(name, noise=False), REF[name]
     for c, rc in ref.items():
         if c == "tasks":
