@@ -204,3 +204,33 @@ def test_the_per_cycle_geometry_update_never_raises_and_keeps_the_last_good_geom
     assert abs(info["axis1"] @ info["normal"]) < 1e-12
     with pytest.raises(ValueError):  # the set-up form still refuses it
         c.set_contact_geometry("p", [0.0, 0.0, 0.16], [0.0, 0.0, 0.0])
+
+
+def test_an_inertia_that_is_not_positive_definite_is_dynamics_failed_and_the_default_hold(tmp_path):
+    """A robot whose A is singular (a massless last link: no inertia behind its joint) gives DYNAMICS_FAILED
+    every cycle, the torque zero (nothing to hold yet); after a good cycle on the PUMA a NaN state holds the
+    last torque for the default bad_state_hold_cycles = 10 cycles, then zero."""
+    urdf = tmp_path / "massless.urdf"
+    urdf.write_text(
+        '<robot name="m"><link name="base"/><link name="l1"><inertial><mass value="1"/><origin xyz="0 0 0.1"/>'
+        '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link><link name="l2"/>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>'
+        '<limit lower="-3" upper="3" effort="10" velocity="5"/></joint>'
+        '<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.2"/>'
+        '<axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint></robot>')
+    c = mc.Controller(mc.RobotModel.from_file(str(urdf)))
+    for _ in range(3):
+        status = c.compute_torques(np.array([0.1, 0.2]), np.zeros(2), np.zeros(0), np.zeros(0))
+        assert status & mc.Status.DYNAMICS_FAILED, mc.describe_status(status)
+        assert np.all(c.tau == 0.0)
+    robot = mc.load_robot("puma560")
+    c = mc.Controller(robot)
+    assert c.compute_torques(Q, np.zeros(6), np.zeros(0), np.zeros(0)) == 0
+    good = c.tau.copy()
+    bad = Q.copy()
+    bad[1] = np.nan
+    for _ in range(10):
+        c.compute_torques(bad, np.zeros(6), np.zeros(0), np.zeros(0))
+        np.testing.assert_array_equal(c.tau, good)
+    c.compute_torques(bad, np.zeros(6), np.zeros(0), np.zeros(0))
+    assert np.all(c.tau == 0.0)
