@@ -122,6 +122,19 @@ int main() {
       ++failures;
     }
   });
+  {  // (outside the counting) a wrong force vector's cycle is the safe stop's law: gravity held, damping only,
+     // tau = h - safe_stop_damping A q_dot on this fixed-base arm (no contact, no task in the safe stop)
+    Controller& c = *a.ctrl;
+    const int m = c.contactRows();
+    const std::uint32_t s = c.update(a.q[1], a.v[1], a.f_measured.head(m - 1), a.f_desired.head(m));
+    const RobotData& rd = c.data().robot;
+    const VectorXd want = rd.h - c.options().safe_stop_damping * (rd.A * a.v[1]);
+    const double err = (c.data().tau - want).cwiseAbs().maxCoeff() / (1.0 + want.cwiseAbs().maxCoeff());
+    if (!(err <= 1e-9) || (s & kTorqueClipped)) {
+      std::printf("wrong-size force vector: tau differs from the safe stop's law by %g (status %u)\n", err, s);
+      ++failures;
+    }
+  }
   {  // the servo loop's reference and geometry updates (a trajectory's samples, a geometry estimate)
     Controller& c = *a.ctrl;
     c.clearSafeStop();
