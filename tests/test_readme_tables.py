@@ -88,11 +88,16 @@ def _attribution_cell(c: dict) -> str:
             f"{f(c['ss_error_max'], '.2f')}")
 
 
-def test_the_readme_attribution_table_is_todays():
+@pytest.fixture(scope="module")
+def attributions():
+    from multicontact.attribution import attribute
+    return {name: attribute(name) for name in ("paper_4_1", "paper_4_2_static")}  # ~5 s each
+
+
+def test_the_readme_attribution_table_is_todays(attributions):
     """The README's '4.2 static, one effect off' table is `multicontact attribute paper_4_2_static`'s rows
     of the same labels (the remedies' rows, skipped in that scene, are not in it)."""
-    from multicontact.attribution import attribute
-    res = attribute("paper_4_2_static")  # ~5 s
+    res = attributions["paper_4_2_static"]
     rows = {r["variant"]: r for r in res["rows"] if r["status"] == "ok"}
     lines = [ln.strip() for ln in README.read_text().splitlines()]
     i = next(k for k, ln in enumerate(lines) if ln.startswith("| 4.2 static, one effect off |"))
@@ -135,3 +140,45 @@ def test_the_readme_fault_table_is_todays():
     have = lines[i:i + len(table)]
     stale = [f"README: {h}\ntoday:  {t}" for h, t in zip(have, table) if h != t]
     assert not stale, "README's fault table is stale (`python -m multicontact.fault_table`):\n" + "\n".join(stale)
+
+
+def test_the_readme_where_and_why_numbers_are_todays(attributions):
+    """The numbers the 'Where and why' section quotes from `multicontact attribute` of 4.2 static and 4.1 (an
+    audit found them unchecked): the rows without sensor noise, without Coulomb friction, q_p = 10, the exact model."""
+    def rows(name):
+        return {r["variant"]: r["contacts"] for r in attributions[name]["rows"] if r["status"] == "ok"}
+
+    def meds(cs):
+        return [c["settling_median"] for c in cs.values() if c["settling_median"] == c["settling_median"]]
+
+    def unsettled(cs):
+        return sum(c["n_unsettled"] for c in cs.values())
+
+    def steps(cs):
+        return sum(c["n_steps"] for c in cs.values())
+
+    s42, s41 = rows("paper_4_2_static"), rows("paper_4_1")
+    quiet, coulomb, exact = s42["no sensor noise"], s42["no joint Coulomb friction"], s42["exact model"]
+    assert max(c["overshoot_median"] for c in quiet.values()) < 0.5
+    assert max(c["overshoot_median"] for c in exact.values()) < 0.5
+    others41 = [v for v in s41 if v not in ("no sensor noise", "exact model")]
+    assert all(unsettled(s41[v]) == steps(s41[v]) for v in others41), others41
+    base, q10 = s42["baseline"]["board"], s42["q_p = 10"]["board"]
+    want = [
+        f"without sensor noise the steps settle in {_span(meds(quiet), '.2f')} s (medians) with no overshoot, even "
+        f"with all the friction ({unsettled(quiet)} of {steps(quiet)} not settled)",
+        f"without the joints' Coulomb friction the overshoot drops to "
+        f"{_span([c['overshoot_median'] for c in coulomb.values()], '.0f')} % and the medians are "
+        f"{_span(meds(coulomb), '.2f')} s, but {unsettled(coulomb)} of {steps(coulomb)} still do not settle",
+        f"the exact model settles in {_span(meds(exact), '.2f')} s",
+        f"only the no-noise ({_span(meds(s41['no sensor noise']), '.2f')} s, {unsettled(s41['no sensor noise'])} of "
+        f"{steps(s41['no sensor noise'])} not settled) and exact-model ({_span(meds(s41['exact model']), '.2f')} s) rows",
+        f"Without joint Coulomb friction the error drops from {base['ss_error_max']:.2f} to "
+        f"{coulomb['board']['ss_error_max']:.2f} N (4.2 static)",
+        f"q_p = 10 brings it to {q10['ss_error_max']:.2f} N with {q10['overshoot_median']:.0f} % overshoot in 4.2 static "
+        f"but {s41['q_p = 10']['table']['overshoot_median']:.0f} % (table) and "
+        f"{s41['q_p = 10']['board']['overshoot_median']:.0f} % (board) in 4.1",
+    ]
+    text = " ".join(README.read_text().split())
+    stale = [w for w in want if w not in text]
+    assert not stale, "README's 'Where and why' numbers are stale; today:\n" + "\n".join(stale)
