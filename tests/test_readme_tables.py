@@ -73,6 +73,30 @@ def test_the_readme_numbers_beside_the_table_are_todays(paper_metrics):
         f"in 4.1 the \"not sliding\" R is {_span(contacts(m41, tips, 'R_not_sliding'), '.1f')} N^2",
         f"its own variance over those samples is {_span(contacts(m41, tips, 'sensing_variance_not_sliding'), '.1f')} N^2",
     ]
+    # the 'Where and why' section's first points: settling, overshoot, the bands, the board's steady-state error
+    def steps(m):
+        return [st for c in m["contacts"].values() for st in c["steps"]]
+
+    def unsettled(m):
+        return f"{sum(st['settling_time'] is None for st in steps(m))} of {len(steps(m))}"
+
+    def medians(m):
+        out = []
+        for c in m["contacts"].values():
+            ts = sorted(st["settling_time"] for st in c["steps"] if st["settling_time"] is not None)
+            if ts:
+                out.append(ts[len(ts) // 2] if len(ts) % 2 else 0.5 * (ts[len(ts) // 2 - 1] + ts[len(ts) // 2]))
+        return out
+
+    allm = (m41, m42s, m42m)
+    want += [
+        f"overshoots up to {max(st['overshoot_pct'] for m in allm for st in steps(m)):.0f} %",
+        f"The steps that settle take {_span([x for m in allm for x in medians(m)], '.2f')} s (medians); "
+        f"{unsettled(m41)} steps in 4.1, {unsettled(m42s)} in 4.2 static and {unsettled(m42m)} in 4.2 moving do not settle",
+        f"(3 sigma up to {max(st['band_pct'] for m in allm for st in steps(m)):.0f} % in 4.1",
+        f"({_span([max(abs(st['ss_error_true']) for st in m['contacts']['board']['steps']) for m in (m42s, m42m)], '.2f')}"
+        f" N in the table above)",
+    ]
     text = " ".join(README.read_text().split())
     stale = [w for w in want if w not in text]
     assert not stale, "README's numbers beside the paper table are stale; today:\n" + "\n".join(stale)
