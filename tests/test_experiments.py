@@ -70,6 +70,18 @@ def test_exact_model_every_contact_settles_4_2_static():
         _assert_exact_steps(c["steps"])
 
 
+@pytest.mark.parametrize("name", ["paper_4_1", "paper_4_2_static", "paper_4_2_moving"])
+def test_exact_model_every_step_of_the_full_scenes(name):
+    """README: with the exact model every step of every contact settles in 0.232-0.236 s inside the strict
+    2 % band, no overshoot (< 0.1 %): the three scenes in full, the moving one too."""
+    m = compute_metrics(run_scenario(_scenario(name, exact=True), progress=False).log)
+    for n, c in m["contacts"].items():
+        assert c["steps"] and c["unsettled"] == 0, (n, c["steps"])
+        for st in c["steps"]:
+            assert st["band_pct"] == pytest.approx(2.0) and st["overshoot_pct"] < 0.1, (n, st)
+            assert 0.232 - 1e-9 <= st["settling_time"] <= 0.236 + 1e-9, (n, st)
+
+
 def test_4_1_with_friction_and_noise_tracks():
     d = tomllib.loads((SC / "paper_4_1.toml").read_text())
     _no_roughness(d)  # static part: sensor noise only (roughness: motion test)
