@@ -61,8 +61,10 @@ def test_saturated_step_recovers_without_windup(design, ctrl):
         assert abs(r["f"][-1] - 10.0) < 0.05
     if ctrl == "aob":
         assert over[True] < 1.0 and over[False] > 100.0
+        assert (round(max(over[True], 0.0)), round(over[False])) == (0, 129)  # the README's figures
     else:
         assert over[True] < 45.0 and over[False] > 150.0
+        assert (round(over[True]), round(over[False])) == (38, 195)
 
 
 def test_applied_command_is_the_next_prediction_input(design):
