@@ -100,6 +100,9 @@ def test_fast_for_the_transient_quiet_for_the_hold(design):
     nominal = {k: _runs(design, 1.0, **kw) for k, kw in (("ca", ca), ("default", {}))}
     assert max(settling(nominal["ca"])) <= 0.26
     assert ripple(nominal["ca"]) < 0.97 * ripple(nominal["default"])
+    # the README's figures
+    assert (round(min(soft["ca"]), 2), round(max(soft["ca"]), 2), round(max(soft["hold"]), 2)) == (0.25, 0.27, 0.30), soft
+    assert (round(ripple(nominal["ca"]), 3), round(ripple(nominal["default"]), 3)) == (0.375, 0.401)
 
 
 def test_the_raise_adds_no_torque_jump(design):
