@@ -127,6 +127,7 @@ def test_run_prints_metrics_and_warns_strict_exits_4(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "loss [%]" in r.stdout and "warning: contact 'table' lost in 100.00 %" in r.stdout
     assert "warning: contact 'forearm'" not in r.stdout.replace("did not settle", "")  # the others keep contact
+    assert "(log.npz, metrics.json)" in r.stdout and not (tmp_path / "o" / "figures").exists()  # --no-figures
     r = _cli(*args, "--strict")
     assert r.returncode == 4 and "Traceback" not in r.stderr
 

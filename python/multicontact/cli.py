@@ -74,8 +74,8 @@ def run_one(scenario, out: Path | None, duration=None, progress=True, figures=Tr
     if figures:
         from multicontact.plots import make_figures
         make_figures(log, out / "figures", title=sc.name, paper_signs=paper_signs)
-    extra = ", video.mp4" if video else ""
-    print(f"{sc.name}: wrote {out}/ (log.npz, metrics.json, figures/{extra})  "
+    wrote = "log.npz, metrics.json" + (", figures/" if figures else "") + (", video.mp4" if video else "")
+    print(f"{sc.name}: wrote {out}/ ({wrote})  "
           f"simulated {res.sim_time:.2f} s in {res.wall_time:.2f} s wall = {res.speed:.1f}x real time")
     from multicontact.summary import run_summary
     lines, warnings, failures = run_summary(met, log, sc)
