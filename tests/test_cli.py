@@ -105,6 +105,14 @@ def test_own_robot_scenario_in_a_folder_of_its_own(tmp_path):
     assert {f.name for f in (tmp_path / "out" / "figures").iterdir()} >= {"forces.png", "variance.png"}
 
 
+def test_the_readme_shows_the_example_scenario_as_it_is():
+    """The README's "Simulate your own robot" shows examples/own_robot/scenario.toml, the file the test above runs."""
+    text = (ROOT / "README.md").read_text()
+    head = "`scenario.toml`:\n\n```toml\n"
+    i = text.index(head) + len(head)
+    assert text[i:text.index("```", i)] == (ROOT / "examples" / "own_robot" / "scenario.toml").read_text()
+
+
 def test_design_and_output_errors_are_one_line(tmp_path):
     f = tmp_path / "a_file"
     f.write_text("x")
