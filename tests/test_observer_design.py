@@ -138,9 +138,8 @@ def test_kalman_gain_limits_and_the_rules_invariance(design):
 @pytest.mark.parametrize("q_p_per_R", [0.01 / 0.6, 1.0 / 0.6, 100.0 / 0.6])
 def test_predicted_ripple_matches_the_discrete_plant(design, R, q_p_per_R):
     """The rule's true-force ripple vs the C++ AOB on the discrete plant with white reading
-    noise of variance R (50 000 samples), with the fixed and with the on-line R: within 5 % and
-    10 % (README: within 1-8 %; measured 1-3 % fixed, 2-8 % on-line, the on-line R's scatter
-    adds some)."""
+    noise of variance R (50 000 samples, seeded), with the fixed and with the on-line R: within 1 % and
+    8 % as the README says (measured 0.2-0.9 % fixed, 2.4-7.8 % on-line: the on-line R's scatter adds some)."""
     Q = (1e-3 / 0.6 * R, 1e-12, 1e-12, q_p_per_R * R)
     pred = observer_tradeoff(design, Q, R).ripple_per_sigma * math.sqrt(R)
     n = 50000
@@ -149,7 +148,7 @@ def test_predicted_ripple_matches_the_discrete_plant(design, R, q_p_per_R):
         c = make_aob(design, Q=Q, R_init=R, fixed_R=fixed)
         r = simulate_discrete_plant(c, KS, H, H, np.full(n, 5.0), noise=y_noise, f0=5.0)
         meas = float(np.std(r["f"][2000:]))
-        assert meas == pytest.approx(pred, rel=0.05 if fixed else 0.10), (fixed, meas, pred)
+        assert meas == pytest.approx(pred, rel=0.01 if fixed else 0.08), (fixed, meas, pred)
 
 
 def test_predicted_rejection_matches_the_discrete_plant(design):
