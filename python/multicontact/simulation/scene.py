@@ -51,7 +51,7 @@ class SceneError(ValueError):
 
 
 def _one_line(e) -> str:
-    """An error's message on one line (MuJoCo's name the element on a line of their own)."""
+    """An error's message on one line (MuJoCo's messages name the element on a line of their own)."""
     return "; ".join(x.strip() for x in str(e).splitlines() if x.strip())
 
 
