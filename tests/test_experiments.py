@@ -215,6 +215,34 @@ def test_4_2_stacked_problem_well_conditioned():
     assert min(worst) > 0.1, worst
 
 
+def test_4_2_with_the_table_tip_on_the_joint_6_axis_the_task_is_flagged_rank_deficient(tmp_path):
+    """README (The tool differs): with the table tip on the joint-6 axis, tool straight down, the wrist cannot
+    move either tip along its normal, so joint 4 conflicts with the contacts in the null space: the controller
+    flags TASK_RANK_DEFICIENT (task rank 1 of 2), where the shipped tool (tip 0.1 m off the axis) is regular."""
+    import multicontact as mc
+    from multicontact.experiment import Experiment
+    src = (Path(__file__).parents[1] / "python" / "multicontact" / "models" / "puma560.xml").read_text()
+    edits = (('fromto="0.01 0 0.045  0.10 0 0.15"', 'fromto="0 0 0.045  0 0 0.15"'),
+             ('name="tip_table" class="tool" type="sphere" pos="0.10 0 0.15"',
+              'name="tip_table" class="tool" type="sphere" pos="0 0 0.15"'),
+             ('<site name="tip_table" pos="0.10 0 0.15"', '<site name="tip_table" pos="0 0 0.15"'))
+    for old, new in edits:
+        assert src.count(old) == 1, old
+        src = src.replace(old, new)
+    (tmp_path / "puma_onaxis.xml").write_text(src)
+    d = tomllib.loads((SC / "paper_4_2_moving.toml").read_text())
+    d["robot"]["model"] = str(tmp_path / "puma_onaxis.xml")
+    ex = Experiment(parse_scenario(d, SC / "paper_4_2_moving.toml"), duration=0.01)
+    q0, _ = ex.plant.state()
+    for i, c in enumerate(ex.sc.contacts):
+        pl, n, _ = ex.sensing.geometry(i)
+        ex.ctrl.set_contact_geometry(c.name, pl, n)
+    fd = np.full(3, 5.0)
+    status = ex.ctrl.update(q0, np.zeros(6), fd, fd)
+    assert status & mc.Status.TASK_RANK_DEFICIENT, mc.describe_status(status)
+    assert ex.ctrl.task_report["rank"] == 1 and ex.ctrl.contact_report["rank"] == 3
+
+
 def test_4_1_motion_tracks_with_friction_and_roughness():
     """Wrist-x sinusoid (3 cm, 4 s) from 1 s with both forces held at 10 N.  Tolerances: the
     joints' Coulomb friction and the tips' friction are PD disturbances (paper 4.2); at
