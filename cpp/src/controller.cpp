@@ -530,24 +530,23 @@ void finishCycle(const ControllerModel& model, ControllerData& d, bool safe) {
     }
     if (m > 0) d.friction_acc.noalias() -= Jc.transpose() * cs.f_hat.head(m);
     if (ss.m > 0) d.friction_acc.noalias() -= ss.Js.topRows(ss.m).transpose() * d.actuation.f_gamma.head(ss.m);
-    {  // A's tree factor, this cycle's (computeDynamics; the cycle stops safely without it)
-      solveTree(rd.L, robot.dofParent(), d.friction_acc);
-      for (size_t a = 0; a < act.size(); ++a) d.friction_v(a) = rd.v(act[a]), d.friction_a(a) = d.friction_acc(act[a]);
-      jointFrictionTorque(model.joint_friction, d.friction_v, d.friction_a, d.tau_friction);
-      const JointFrictionModel& jf = model.joint_friction;
-      if (!std::isnan(jf.edge_fraction)) {  // command-aware: s raised after a force command's step
-        // as the AOB's command-aware q_p: raised in full by a step of edge_min in any row, in
-        // proportion by a smaller one (continuous in the command), else decaying
-        double step = 0.0;
-        if (d.friction_fd_rows == m)
-          for (int i = 0; i < m; ++i) step = std::max(step, std::abs(d.f_desired(i) - d.friction_fd_prev(i)));
-        d.friction_fd_prev.head(m) = d.f_desired.head(m);
-        d.friction_fd_rows = m;
-        d.friction_edge_w = std::max(d.friction_edge_w * std::exp(-jf.h / jf.edge_time), std::min(1.0, step / jf.edge_min));
-        d.tau_friction *= (jf.fraction + (jf.edge_fraction - jf.fraction) * d.friction_edge_w) / jf.fraction;
-      }
-      d.tau += d.tau_friction;
+    // A's tree factor, this cycle's (computeDynamics; the cycle stops safely without it)
+    solveTree(rd.L, robot.dofParent(), d.friction_acc);
+    for (size_t a = 0; a < act.size(); ++a) d.friction_v(a) = rd.v(act[a]), d.friction_a(a) = d.friction_acc(act[a]);
+    jointFrictionTorque(model.joint_friction, d.friction_v, d.friction_a, d.tau_friction);
+    const JointFrictionModel& jf = model.joint_friction;
+    if (!std::isnan(jf.edge_fraction)) {  // command-aware: s raised after a force command's step
+      // as the AOB's command-aware q_p: raised in full by a step of edge_min in any row, in
+      // proportion by a smaller one (continuous in the command), else decaying
+      double step = 0.0;
+      if (d.friction_fd_rows == m)
+        for (int i = 0; i < m; ++i) step = std::max(step, std::abs(d.f_desired(i) - d.friction_fd_prev(i)));
+      d.friction_fd_prev.head(m) = d.f_desired.head(m);
+      d.friction_fd_rows = m;
+      d.friction_edge_w = std::max(d.friction_edge_w * std::exp(-jf.h / jf.edge_time), std::min(1.0, step / jf.edge_min));
+      d.tau_friction *= (jf.fraction + (jf.edge_fraction - jf.fraction) * d.friction_edge_w) / jf.fraction;
     }
+    d.tau += d.tau_friction;
   }
   // Tangential friction compensation (tangential_friction.hpp): tau_t = sum J_p^T f_t over the
   // contacts in the contact space, f_t the force the robot applies (as f_c), so that the

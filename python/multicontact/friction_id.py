@@ -119,16 +119,11 @@ def stated_friction(scenario, robot=None, scene=None) -> JointFrictionEstimate:
     joint_viscous), which the controller does not know. For [compensation] joint_friction = "stated",
     e.g. on a floating-base robot, which the identification segment cannot move in free space. With
     ``robot`` (the controller's RobotModel) in its joint order; ``scene``: the experiment's, if built."""
-    import mujoco
-
     from multicontact.experiment import build_scene
     from multicontact.scenario import Scenario, load_scenario
-    from multicontact.simulation.scene import _urdf_for_mujoco
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     scene = scene if scene is not None else build_scene(sc)
-    f = scene.robot_file
-    spec = (mujoco.MjSpec.from_string(_urdf_for_mujoco(f)) if f.suffix == ".urdf" else mujoco.MjSpec.from_file(str(f)))
-    m = spec.compile()
+    f, m = scene.robot_file, scene.robot_model  # the file as MuJoCo loads it, before the plant-only changes
     dofs = range(m.nv - scene.na, m.nv)  # the robot's actuated joints: after a free joint's 6, if any
     stated = {str(m.joint(int(m.dof_jntid[k])).name): (float(m.dof_frictionloss[k]), float(m.dof_damping[k]))
               for k in dofs}

@@ -257,6 +257,7 @@ class Scene:
             raise
         except (ValueError, OSError) as e:
             raise SceneError("robot.model", f"MuJoCo cannot load {self.robot_file}: {_one_line(e)}") from None
+        self.robot_model = m0  # the robot file alone, as written (before the scenario's plant-only changes)
         self.nq, self.nv = int(m0.nq), int(m0.nv)
         # a floating base: a free joint on a child of the world, first in qpos / qvel; the
         # actuated joints (hinge / slide) follow.  MuJoCo's free joint: qpos [p, qw qx qy qz],
