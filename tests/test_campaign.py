@@ -193,3 +193,45 @@ def test_table_is_rewritten_during_the_campaign(tmp_path, monkeypatch):
     assert writes == [4]
     import inspect
     assert inspect.signature(run_campaign).parameters["flush_every"].default == 2.0
+
+
+def test_random_sampling_is_seeded_in_range_and_not_stratified(tmp_path):
+    """sampling = "random": `samples` independent uniform points (log-uniform with log = true, a uniform
+    choice of `values`), the same for the same sampling_seed and others for another; unlike "lhs" the
+    tenths of a range do not each hold a tenth of the points."""
+    text = TINY.replace('sampling = "grid"', 'sampling = "random"\nsamples = 400\nsampling_seed = 3').replace(
+        "values = [0.5, 2.0]", "range = [0.25, 4.0]\nlog = true").replace("values = [0.3, 3.0]", "range = [0.1, 10.0]")
+    a, b = _tiny(tmp_path, text), _tiny(tmp_path, text.replace("sampling_seed = 3", "sampling_seed = 4"))
+    pa, pb = a.points(), b.points()
+    assert len(pa) == 400 and pa == _tiny(tmp_path, text).points() and pa != pb
+    k = np.array([p["stiffness_ratio"] for p in pa])
+    v = np.array([p["noise_variance"] for p in pa])
+    assert 0.25 <= k.min() and k.max() <= 4.0 and 0.1 <= v.min() and v.max() <= 10.0
+    u = np.log(k / 0.25) / np.log(16.0)  # log-uniform: uniform in log k; median near the geometric mean 1.0
+    assert abs(np.median(k) - 1.0) < 0.2 and abs(u.mean() - 0.5) < 0.05
+    assert abs(np.median(v) - 5.05) < 1.0  # linear: the median near the range's middle
+    assert {p["step_start"] for p in pa} == {0.1}
+    counts = np.bincount((u * 10).astype(int), minlength=10)
+    assert not np.all(counts == 40)  # random, not a Latin hypercube
+    lhs = _tiny(tmp_path, text.replace('sampling = "random"', 'sampling = "lhs"')).points()
+    ul = np.log(np.array([p["stiffness_ratio"] for p in lhs]) / 0.25) / np.log(16.0)
+    assert np.all(np.bincount((ul * 10).astype(int), minlength=10) == 40)
+    assert len(a.runs()) == 400  # times one seed
+
+
+def test_runner_on_an_existing_scheduler(tmp_path):
+    """--scheduler ADDRESS: the runs go to that cluster (not a new LocalCluster), with the same rows as in
+    this process; an address nobody listens on is a CampaignError naming --scheduler."""
+    distributed = pytest.importorskip("distributed")
+    camp = _tiny(tmp_path)
+    ref = run_campaign(camp, tmp_path / "ref", workers=0, progress=False, report=False, fmt="csv")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+        res = run_campaign(camp, tmp_path / "s", scheduler=cl.scheduler_address, progress=False, report=False,
+                           fmt="csv")
+        seen = {str(e[0]) for e in cl.scheduler.transition_log}  # the scheduler runs in this process
+    assert {f"tiny-run-{i}" for i in range(4)} <= seen
+    assert res["new"] == 4
+    for x, y in zip(sorted(ref["rows"], key=lambda r: r["run_id"]), sorted(res["rows"], key=lambda r: r["run_id"])):
+        _same(x, y)
+    with pytest.raises(CampaignError, match="--scheduler.*cannot connect"):
+        run_campaign(camp, tmp_path / "x", scheduler="tcp://127.0.0.1:9", progress=False, report=False, fmt="csv")

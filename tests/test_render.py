@@ -30,6 +30,24 @@ def test_render_cli_writes_an_mp4_of_duration_x_fps_frames(tmp_path):
 
 
 @needs_render
+def test_run_with_video_writes_the_runs_mp4_beside_its_log(tmp_path):
+    """`run --video`: video.mp4 of that run (FPS frames per simulated second) next to log.npz, named in the output."""
+    import imageio.v2 as imageio
+    import numpy as np
+    from test_cli import _cli
+    r = _cli("run", "paper_4_2_static", "--duration", "0.2", "--video", "--no-figures", "-o", str(tmp_path), "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert "video.mp4" in r.stdout
+    assert (tmp_path / "log.npz").exists() and len(np.load(tmp_path / "log.npz")["t"]) == 100  # 0.2 s at 500 Hz
+    rd = imageio.get_reader(str(tmp_path / "video.mp4"), format="FFMPEG")
+    try:
+        assert rd.count_frames() == round(0.2 * render.FPS)
+        assert rd.get_data(0).std() > 10
+    finally:
+        rd.close()
+
+
+@needs_render
 def test_still_and_replay_pose_from_the_log(tmp_path):
     import numpy as np
     from multicontact.experiment import run_scenario

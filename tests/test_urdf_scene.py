@@ -88,3 +88,26 @@ def test_stated_friction_reads_the_urdfs_dynamics(tmp_path):
     est = stated_friction(_scenario(urdf, friction_scale=0.5), robot=mc.RobotModel.from_file(str(urdf)))
     assert est.joints == ["shoulder", "elbow", "wrist"]
     assert est.coulomb.tolist() == pytest.approx([0.1] * 3) and est.viscous.tolist() == pytest.approx([0.2] * 3)
+
+
+def test_package_uri_through_ros_package_path(tmp_path, monkeypatch):
+    """package://PKG/... is looked up in ROS_PACKAGE_PATH's folders first, then above the URDF: a package outside
+    the URDF's ancestors is found only through the variable, and the variable's copy wins over the ancestor's."""
+    from multicontact.simulation.scene import SceneError, _resolve_uri
+    urdf = _urdf(tmp_path)
+    other = tmp_path / "ws" / "src" / "otherpkg" / "meshes"
+    other.mkdir(parents=True)
+    (other / "x.obj").write_text(TETRA)
+    urdf.write_text(urdf.read_text().replace("package://mypkg/meshes/tetra.obj", "package://otherpkg/meshes/x.obj"))
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    with pytest.raises(SceneError, match="cannot resolve 'package://otherpkg/meshes/x.obj'"):
+        Scene(_scenario(urdf))
+    monkeypatch.setenv("ROS_PACKAGE_PATH", f"{tmp_path / 'nowhere'}{__import__('os').pathsep}{tmp_path / 'ws' / 'src'}")
+    m = Scene(_scenario(urdf)).model
+    assert any(m.geom_type[g] == 7 for g in range(m.ngeom))  # the mesh loaded from the variable's folder
+    shadow = tmp_path / "ws" / "src" / "mypkg" / "meshes"  # a second mypkg on the path: it comes before the ancestor
+    shadow.mkdir(parents=True)
+    (shadow / "tetra.obj").write_text(TETRA)
+    assert _resolve_uri("package://mypkg/meshes/tetra.obj", urdf) == (shadow / "tetra.obj").resolve()
+    monkeypatch.delenv("ROS_PACKAGE_PATH")
+    assert _resolve_uri("package://mypkg/meshes/tetra.obj", urdf) == (tmp_path / "mypkg" / "meshes" / "tetra.obj").resolve()
