@@ -68,6 +68,7 @@ add_library(multicontact STATIC
   cpp/src/motion_tasks.cpp
   cpp/src/null_space_motion.cpp
   cpp/src/controller.cpp
+  cpp/src/control_cycle.cpp
   cpp/src/supports.cpp
   cpp/src/actuation.cpp
   cpp/src/inspection.cpp
