@@ -30,6 +30,10 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
     afile.write_text("x")
     pickled = tmp_path / "objects.npz"
     np.savez(pickled, t=np.array([{"not": "a log"}], dtype=object))
+    partial, notlog = tmp_path / "partial.npz", tmp_path / "notlog.npz"
+    np.savez(partial, t=np.zeros(3), f_desired=np.zeros((3, 1)), f_true=np.zeros((3, 1)), f_measured=np.zeros((3, 1)),
+             contact_names=np.array(["c"]))
+    np.savez(notlog, x=np.zeros(3))
     cases = [
         (["campaign", str(tmp_path / "missing.toml")], "not found"),
         (["campaign", str(bad)], "robot.nothing"),
@@ -47,6 +51,13 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
         (["plot"], "log"),
         (["plot", str(tmp_path / "missing.npz")], "cannot read the log"),
         (["plot", str(pickled)], "not a multicontact log.npz"),
+        (["plot", str(partial)], "not a multicontact run's log (no "),  # the keys plot reads first, not the rest
+        (["render", "paper_4_1", "--log", str(notlog), "--still", str(tmp_path / "s.png")], "not a multicontact run"),
+        (["render", "paper_4_2_static", "--duration", "0.0009", "-o", str(tmp_path / "v.mp4"), "--quiet"],
+         "shorter than one servo period"),
+        (["run", "paper_4_1", "--duration", "0.002", "-o", str(tmp_path / "r"), "--quiet"],
+         "shorter than the two servo periods"),
+        (["design", "--tradeoff", str(afile / "t.png"), "--runs", "1", "--duration", "0.3"], "cannot write"),
     ]
     for args, what in cases:
         err = _one_line_exit_2(capsys, args)

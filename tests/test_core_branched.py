@@ -7,6 +7,7 @@ import pytest
 import multicontact as mc
 from core_cases import add_contacts
 from reference import RefTask, Reference, rel_err
+from test_core_reference import QUANTITIES_C, QUANTITIES_M
 
 X, Y, Z = np.eye(3)
 CONTACTS = [  # name, kind, link, point, normal, axes  (as bench/setups.hpp)
@@ -50,9 +51,8 @@ def test_branched_tree_matches_dense_reference(setup):
         if status:  # skip the rare ill-conditioned draw
             continue
         out = ref.compute(q, v, crefs, trefs, f_star, f_hat, fm_star=ctrl.f_m_star)
-        for name in ["Jc", "Jc_dot_qdot", "Lambda_c", "Jbar_c", "mu_c", "p_c", "F_c",
-                     "Jm", "Lambda_mc", "Jbar_mc", "mu_mc", "p_mc", "F_m", "Gamma"]:
-            err = rel_err(getattr(ctrl, name), out[name])
+        for name in QUANTITIES_C + QUANTITIES_M + ["Gamma"]:  # every quantity, as on the PUMA560
+            err = rel_err(getattr(ctrl, name), out[name], floor=1.0 if name == "Nc_T" else 1e-12)
             assert err < 1e-9, f"{name}: {err:.2e}"
         checked += 1
     assert checked >= 10
@@ -87,6 +87,7 @@ def test_floating_base_matches_dense_reference(tmp_path):
     assert robot.floating_base and robot.na == 31 and list(robot.actuated_dofs) == list(range(6, 37))
     np.testing.assert_array_equal(ctrl.tau, ctrl.Gamma[6:])
     out = ref.compute(q, v, crefs, trefs, f_star, f_hat, fm_star=ctrl.f_m_star)
-    for name in ["Jc", "Jc_dot_qdot", "Lambda_c", "mu_c", "p_c", "F_c", "Jm", "Lambda_mc", "F_m", "Gamma"]:
-        err = rel_err(getattr(ctrl, name), out[name])
+    # p_mc is zero here (free fall, A^-1 g a uniform translation, does not turn the head): measured on 1.0
+    for name in QUANTITIES_C + QUANTITIES_M + ["Gamma"]:
+        err = rel_err(getattr(ctrl, name), out[name], floor=1.0 if name in ("Nc_T", "p_mc") else 1e-12)
         assert err < 1e-9, f"{name}: {err:.2e}"

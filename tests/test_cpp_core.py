@@ -54,6 +54,16 @@ def test_zero_heap_allocations_per_cycle(installed_prefix):
     assert "OK: zero heap allocations per cycle" in out
     lines = [l for l in out.splitlines() if "cycles" in l]
     assert len(lines) >= 15 and all(l.rstrip().endswith(" 0 heap allocations") for l in lines)
+    # the set-ups the README names (Performance's heap-allocation row, Tests): each ran
+    for name in ("sliding forearm contact, NaN y, off/on", "tangential friction compensation (measured f_t)",
+                 "non-finite state", "wrong-size q", "parallel contacts (damped inverse path)",
+                 "parallel contacts (drop-rows path)", "humanoid31_floating: 2 feet, hands", "minimum torque",
+                 "commanded internal force", "humanoid31_floating: joint friction compensation",
+                 "right foot lifted and put down", "two point feet", "life cycle, torque limits, safe stop, anti-windup",
+                 "chain96 (96 DOF, default sizes)", "tree96 (96 DOF, default sizes)",
+                 "humanoid31: half the 24 contact rows degenerate", "chain48: 40 degenerate contact rows",
+                 "half the 6 contact rows nearly degenerate"):
+        assert any(name in l for l in lines), name
     # the README's C++ example runs one cycle with full-rank contact and task spaces
     out = run([str(consumer / "cpp_quickstart"), str(ROOT / "python" / "multicontact" / "models")], env=env)
     assert out.startswith("status 0, contact rank 2/2") and "task rank 4/4" in out, out

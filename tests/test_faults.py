@@ -60,6 +60,13 @@ def _run(sc):
     ({"kind": "dropout", "duration": 1.0, "t_end": 2.0}, "faults[0].t_end", "duration or t_end, not both"),
     ({"kind": "dropout", "t_start": 1.0, "t_end": 0.5}, "faults[0].t_end", "must be after t_start"),
     ({"kind": "dropout", "t_start": -1.0}, "faults[0].t_start", "must be >= 0"),
+    ({"kind": "dropout", "duration": 0.0}, "faults[0].duration", "must be > 0"),  # a window without a cycle
+    ({"kind": "encoder_noise", "std": 0.001, "velocity_std": -1.0}, "faults[0].velocity_std", "must be >= 0"),
+    ({"kind": "encoder_quantization", "resolution": 0.001, "velocity_resolution": -0.1},
+     "faults[0].velocity_resolution", "must be >= 0"),
+    ({"kind": "encoder_quantization", "resolution": 0.0}, "faults[0].resolution", "must be > 0"),
+    ({"kind": "start_gap", "target": "table", "distance": "far"}, "faults[0].distance", "must be a number"),
+    ({"kind": "start_gap", "target": "table"}, "faults[0].distance", "needs 'distance'"),
     ({"kind": "noise_burst", "std": -1.0}, "faults[0].std", "must be >= 0"),
     ({"kind": "noise_burst", "std": "big"}, "faults[0].std", "must be a number"),
     ({"kind": "surface_motion", "target": "wrist", "amplitude": 0.01}, "faults[0].target", "needs an object"),

@@ -90,3 +90,50 @@ def test_update_releases_the_gil():
     t0, t1 = span
     middle = [t for t in stamps if t0 + (t1 - t0) / 3 < t < t1 - (t1 - t0) / 3]
     assert t1 - t0 > 0.02 and len(middle) > 100, (t1 - t0, len(middle))
+
+
+def test_each_update_call_releases_the_gil():
+    """The per-cycle call itself (not only time_update's C++ loop): with a switch interval too long for the
+    interpreter to hand the GIL over on its own, a thread that yields at every step (sleep(0)) still runs
+    between a Python loop's update calls only because each call releases the GIL."""
+    import sys
+    robot, ctrl, _, _, _ = setup_for("tree", 96)
+    q, v, f = np.full(robot.nq, 0.1), np.zeros(robot.nv), np.full(3, 5.0)
+    span, stamps, done = [], [], threading.Event()
+
+    def work():
+        span.append(time.monotonic())
+        for _ in range(3000):
+            ctrl.update(q, v, f, f)
+        span.append(time.monotonic())
+        done.set()
+
+    def spin():
+        while not done.is_set():
+            stamps.append(time.monotonic())
+            time.sleep(0)
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        threads = [threading.Thread(target=spin), threading.Thread(target=work)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    finally:
+        sys.setswitchinterval(old)
+    t0, t1 = span
+    middle = [t for t in stamps if t0 + (t1 - t0) / 3 < t < t1 - (t1 - t0) / 3]
+    assert len(middle) > 100, (t1 - t0, len(middle))
+
+
+def test_default_row_capacities_are_min_nv_64():
+    """Without sizes the workspaces hold min(nv, 64) contact rows: on a 96-DOF chain 64 rows are taken and
+    the 65th is refused naming the capacity (below 64 DOF the robot's DOF bound the rows first)."""
+    robot = mc.load_robot(str(MODELS / "chain96.xml"))
+    ctrl = mc.Controller(robot)
+    for i in range(64):
+        ctrl.add_point_contact(f"c{i}", f"l{i + 32}", [0, 0, 0.1], [0, 0, 1])
+    with pytest.raises(ValueError, match=r"max_contact_rows = 64"):
+        ctrl.add_point_contact("c64", "l95", [0, 0, 0.1], [0, 0, 1])

@@ -44,6 +44,11 @@ def run_one(scenario, out: Path | None, duration=None, progress=True, figures=Tr
     from multicontact.scenario import load_scenario
 
     sc = load_scenario(scenario)
+    d = sc.duration if duration is None else duration
+    if d is not None and round(d / sc.timing.control_dt) < 2:  # (the metrics need two cycles)
+        from multicontact.scenario import ScenarioError
+        raise ScenarioError(sc.path, "duration", f"{d:g} s is shorter than the two servo periods the metrics need "
+                            f"({2 * sc.timing.control_dt:g} s)")
     out = Path(out) if out is not None else Path("results") / sc.name
     out.mkdir(parents=True, exist_ok=True)  # an output that cannot be written fails before the run
     try:
@@ -222,24 +227,28 @@ def _count(n: int, what: str) -> str:
 
 
 def _read_log(path):
-    """(file, log) of a run's log.npz or its folder; (file, None) after a one-line error."""
-    from multicontact.runlog import load_log
+    """(file, log) of a run's log.npz or its folder, holding every key a run writes (runlog.RUN_KEYS);
+    (file, None) after a one-line error."""
+    from multicontact.runlog import RUN_KEYS, load_log
     lp = path / "log.npz" if path.is_dir() else path
     try:
-        return lp, load_log(lp)
+        log = load_log(lp)
     except (OSError, ValueError) as e:
         print(f"multicontact: error: cannot read the log {lp}: {e}", file=sys.stderr)
         return lp, None
+    missing = [k for k in RUN_KEYS if k not in log]
+    if missing:
+        more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+        print(f"multicontact: error: {lp} is not a multicontact run's log (no {', '.join(missing[:5])}{more}; "
+              "docs/log_reference.md)", file=sys.stderr)
+        return lp, None
+    return lp, log
 
 
 def _plot(a) -> int:
     from multicontact.plots import make_figures
     lp, log = _read_log(a.log)
     if log is None:
-        return 2
-    missing = [k for k in ("t", "f_desired", "f_true", "f_measured", "contact_names") if k not in log]
-    if missing:
-        print(f"multicontact: error: {lp} is not a multicontact log (no {', '.join(missing)})", file=sys.stderr)
         return 2
     out = a.out if a.out is not None else lp.parent / "figures"
     title = a.title if a.title is not None else (str(log["scenario_name"]) if "scenario_name" in log else lp.parent.name)

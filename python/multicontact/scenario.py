@@ -400,7 +400,7 @@ FAULT = _keys(
         "jitter: -"),
     Key("t_start", "number", 0.0, "s", "start of the window (not for start_gap)", nonneg=True),
     Key("duration", "number", None, "s", "length of the window (default: to the end; a spike: one servo cycle)",
-        nonneg=True),
+        positive=True),
     Key("t_end", "number", None, "s", "or the end of the window (not with `duration`)", nonneg=True),
     Key("std", "number", None, "N, rad", "noise_burst: std of the added noise per force component [N]; "
         "encoder_noise: on q [rad]",

@@ -269,6 +269,9 @@ def main(argv=None) -> int:
     except ValueError as e:
         print(f"multicontact: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # the figure's folder cannot be written (a file in its path, no permission)
+        print(f"multicontact: error: cannot write the figure: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
