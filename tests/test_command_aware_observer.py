@@ -172,8 +172,8 @@ def test_the_coupling_is_the_joint_friction_the_compensation_leaves():
     command-aware observer, noise free (deterministic). With an exact plant the decoupled law keeps the
     other contacts within 0.01 N (the paper's decoupling); with the PUMA's joint friction compensated at
     s = 0.8 the step moves the joints and the 20 % of the Coulomb friction left over pushes the other
-    contacts (0.62 N peak, measured); compensating 0.9 of it leaves 0.47 N, and the command-aware
-    compensation (s = 1 right after a command's step, back to 0.8 with 0.2 s) 0.44 N, all steps still
+    contacts (0.62 N peak, measured); compensating 0.9 of it leaves 0.50 N, and the command-aware
+    compensation (s = 1 right after a command's step, back to 0.8 with 0.2 s) 0.43 N, all steps still
     settling in about the designed time. With the sensor noise the peaks add the noise's excursions
     (README "Fidelity")."""
     from multicontact import attribution as A
@@ -194,9 +194,8 @@ def test_the_coupling_is_the_joint_friction_the_compensation_leaves():
     ca = V["extraction + command-aware observer"]
     exact, s08, s09, edge = (run(ca + (A._exact,)), run(ca), run(ca + (s09,)),
                              run(V["... + command-aware friction compensation"]))
-    assert exact["coupling"] < 0.05, exact
-    assert 0.4 < s08["coupling"], s08
-    assert s09["coupling"] < s08["coupling"] - 0.1 and edge["coupling"] < s08["coupling"] - 0.1, (s08, s09, edge)
+    assert exact["coupling"] < 0.015, exact  # the README's figures: 0.01 / 0.62 / 0.50 / 0.43 N
+    assert (round(s08["coupling"], 2), round(s09["coupling"], 2), round(edge["coupling"], 2)) == (0.62, 0.50, 0.43)
     for r in (s08, s09, edge):
         assert r["settled"] == 12 and r["median"] < 0.28, r
 

@@ -4,9 +4,9 @@ estimated points and normals (friction_extraction.hpp), against MuJoCo's contact
 
 Noise free, 4.2 moving (joint 4 on its sinusoid: both tips slide): projecting the wrist force on each
 tip's normal lets one tip's friction into the other's reading (0.3-0.4 N rms here); the extraction
-removes it (0.04 N). The tangential forces come out to within 25 % rms of MuJoCo's while sliding: the
-part along the line between the tips is a pair of opposite forces that no wrench shows, so the issue's
-10 % is out of reach with two contacts on one sensor (measured 16-19 %)."""
+removes it (0.02 N, measured 0.022 / 0.023 N against 0.28 / 0.36 N). The tangential forces come out within the
+issue's 10 % rms of MuJoCo's while sliding (measured 7.1 / 6.9 %): the part along the line between the tips, a
+pair of opposite forces that no wrench shows, is small here."""
 import copy
 import tomllib
 
@@ -42,8 +42,8 @@ def test_extraction_removes_the_friction_leak_between_the_tips(logs):
         err[mode] = np.sqrt(np.mean((L["f_measured"][sel] - L["f_true"][sel]) ** 2, axis=0))
     for tip in ("table", "board"):
         j = names.index(tip)
-        assert err["extraction"][j] < 0.1
-        assert err["projection"][j] > 3 * err["extraction"][j]
+        assert err["extraction"][j] < 0.03
+        assert err["projection"][j] > 10 * err["extraction"][j]
     j = names.index("forearm")  # its own load cell: read as before (mount spring vs contact: the plate's inertia)
     assert err["extraction"][j] < 0.01 and err["projection"][j] < 0.01
 
@@ -59,7 +59,7 @@ def test_tangential_forces_against_mujoco_while_sliding(logs):
         rms_true = np.sqrt(np.mean(np.sum(tt ** 2, axis=1)))
         rms_err = np.sqrt(np.mean(np.sum((tg - tt) ** 2, axis=1)))
         assert rms_true > 0.2  # there is friction to extract
-        assert rms_err < 0.25 * rms_true
+        assert rms_err < 0.10 * rms_true  # the issue's goal
     assert np.isnan(L["f_tangential"][:, names.index("forearm")]).all()  # a load cell has no tangential reading
     P = logs["projection"]
     assert np.isnan(P["f_tangential"]).all()

@@ -67,17 +67,18 @@ def test_the_other_tips_friction_biases_the_extracted_stiffness_in_the_steps(log
 
 
 def test_without_the_surface_friction_the_table_steps_have_no_tail(logs):
-    """Per contact: the table's steps settle in about 0.52 s with the surface friction and 0.27 s without it. The
-    board's keep a tail without it (0.39 s with; 1.05, 0.27, 1.12 s without, the cause not investigated), so the
-    median of all 8 steps rests on one board step: a rounding-level change of the controller (dot products over
-    the rows' nonzero columns only, tried) made that step settle at 1.08 s and the median 0.68 s instead of 0.28 s."""
+    """Per contact: the table's steps settle in about 0.51 s with the surface friction and 0.27 s without it. The
+    board's keep a tail without it (0.39 s with; 1.10, 0.25, 1.13 s without, the cause not investigated), so the
+    median of all 8 steps rests on one board step: a rounding-level change of the controller (a first build of the
+    dot products over the rows' nonzero columns) once made that step settle at 1.08 s and the median 0.68 s
+    instead of 0.28 s."""
     med = {}
     for fr, L in logs.items():
         for name, c in compute_metrics(L)["contacts"].items():
             ts = [s["settling_time_command"] for s in c["steps"]]
             assert all(x is not None for x in ts), (fr, name, ts)
             med[fr, name] = float(np.median(ts))
-    assert med[True, "table"] >= 0.40 and med[False, "table"] <= 0.30, med  # measured 0.52 / 0.27 s (seed 1)
+    assert med[True, "table"] >= 0.40 and med[False, "table"] <= 0.30, med  # measured 0.51 / 0.27 s (seed 1)
     # the board's tail without the surface friction, not explained: this pins the observation (a fix of it
     # would fail here, and should then say what it found)
-    assert med[False, "board"] > med[True, "board"], med                    # measured 1.08 / 0.39 s
+    assert med[False, "board"] > med[True, "board"], med                    # measured 1.10 / 0.39 s

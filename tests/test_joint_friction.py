@@ -32,8 +32,8 @@ def test_identified_friction_matches_the_plant(puma_estimate):
     est = puma_estimate
     assert est.joints == [f"joint{i}" for i in range(1, 7)]
     assert (est.samples > 1000).all()
-    np.testing.assert_allclose(est.coulomb, Fc, rtol=0.02)
-    np.testing.assert_allclose(est.viscous, B, rtol=0.05, atol=0.01)
+    np.testing.assert_allclose(est.coulomb, Fc, rtol=1e-3)  # the README: within 0.1 % (measured: 3 decimals)
+    np.testing.assert_allclose(est.viscous, B, rtol=1e-3)   # (measured: at most 0.05 %, joint 2)
     # what `python -m multicontact.friction_id` prints beside the fit is the robot file's (the plant's)
     fc_plant, b_plant = plant_friction("paper_4_2_static")
     np.testing.assert_allclose(fc_plant, Fc, rtol=1e-12)

@@ -206,3 +206,14 @@ def test_the_readme_where_and_why_numbers_are_todays(attributions):
     text = " ".join(README.read_text().split())
     stale = [w for w in want if w not in text]
     assert not stale, "README's 'Where and why' numbers are stale; today:\n" + "\n".join(stale)
+
+
+def test_the_readme_step_tables_are_todays():
+    """The Fidelity section's two step tables (4.2 and 4.1 step by step) are `python -m multicontact.fidelity_steps`'s
+    (~50 s on 2 cores; an audit found 13 of their 22 rows stale after a change of the code's rounding)."""
+    from multicontact.fidelity_steps import readme_tables
+    r42, r41 = readme_tables()
+    have = set(README.read_text().splitlines())
+    stale = [r for r in r42 + r41 if r not in have]
+    assert not stale, ("README's step tables are stale (`python -m multicontact.fidelity_steps`); today's rows not "
+                       "in it:\n" + "\n".join(stale))

@@ -59,9 +59,9 @@ def test_the_held_force_wanders_less_and_a_disturbance_is_rejected_faster(design
         return float(np.max(np.abs(np.asarray(r["f"]) - 5.0)))
 
     plain, aided = ripple(), ripple(velocity_variance=1e-6)
-    assert plain > 0.2 and aided < 0.08
+    assert 0.22 < plain < 0.24 and 0.05 < aided < 0.07  # the docstring's 0.23 / 0.06 N (measured 0.230-0.231 / 0.055-0.062)
     p0, p1 = peak(), peak(velocity_variance=1e-6)
-    assert p0 > 0.6 and p1 < 0.2
+    assert 0.68 < p0 < 0.74 and 0.13 < p1 < 0.18  # measured 0.69-0.73 / 0.135-0.169 N
 
 
 @pytest.mark.parametrize("q_f", [1e-7, 1e-3])
@@ -78,7 +78,7 @@ def test_the_plain_aob_wanders_for_every_q(design, q_f, q_p):
         r = simulate_discrete_plant(make_aob(design, R_init=NOISE, Q=[q_f, 1e-12, 1e-12, q_p], **kw), KS, H, H,
                                     np.full(n, 5.0), noise=noise, f0=5.0)
         out.append(float(np.std(smooth(np.asarray(r["f"]))[2000:])))
-    assert 0.19 < out[0] < 0.28
+    assert 0.205 < out[0] < 0.255  # the docstring's 0.21-0.25 N (measured 0.212-0.247)
     assert out[1] < 0.1
 
 

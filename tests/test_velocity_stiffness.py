@@ -45,10 +45,10 @@ def test_the_estimate_converges_and_the_tail_goes(design, ratio):
     c, tail = _run(design, ratio, True)
     assert abs(c.velocity_stiffness / (ratio * KS) - 1.0) < 0.03
     assert c.model_stiffness == KS  # the gains stay the design's
-    assert tail < 0.12
+    assert tail < 0.07  # the docstring's 0.05 N (measured 0.050 / 0.037)
     c0, tail0 = _run(design, ratio, False)
     assert c0.velocity_stiffness == KS
-    assert tail0 > 0.35
+    assert tail0 > 0.45  # 0.94 / 0.50 N
 
 
 def test_bounded_around_the_model(design):

@@ -276,3 +276,83 @@ def markdown(res: dict, per_step: bool = False, sensing: bool = False) -> str:
                              f"{f(s['settled_centred'])} |" +
                              (f" {s.get('slip', np.nan):.1f} / {s.get('R', np.nan):.2f} |" if sensing else ""))
     return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The README's two step tables (section "Fidelity": 4.2 and 4.1 step by step), as the README prints them:
+#   python -m multicontact.fidelity_steps   (about 2 min on 2 cores)
+
+#: 4.2: (label of the first row, of the others, the variant's mods as `multicontact fidelity --steps` builds them)
+def _readme_variants_42():
+    from multicontact import fidelity as F
+    base = (F._compensate, F._extract, F._command_aware)
+    va = base + (F._velocity_aided,)
+    return [("command-aware observer", "command-aware observer", base),
+            ("+ velocity-aided observer", "+ velocity-aided observer", va),
+            ("... + estimated stiffness in the velocity aid (`--velocity-stiffness estimated`)",
+             "... + estimated stiffness in the velocity aid", va + (F._velocity_stiffness_as("estimated"),)),
+            ("... with k_s x 0.9 (`--stiffness-scale 0.9`, a diagnostic)", "... with k_s x 0.9",
+             va + (F._stiffness_scale(0.9),))]
+
+
+#: 4.1: the rows of the fidelity table (1-based) and their labels
+README_VARIANTS_41 = ((1, "paper law"), (9, "... + estimated stiffness in the velocity aid"),
+                      (10, "... + hold q_f = 1e-2"))
+README_SEEDS = (range(1, 7), range(7, 13))
+
+
+def _cells(s: dict) -> list[str]:
+    """settled <= 0.30 s | late | not settled | median | band | drift (never) | stick-slip (joints) [base rate] |
+    ripple | mean abs hold offset of one summary, as the README's tables print them."""
+    c, jt = s["causes"], s["joints"]
+    drift = f"{c['drift']}" + (f" ({c['never']} never)" if c["never"] else "")
+    joints = [str(j) for j in (1, 2, 3) if jt[j]]
+    stick = f"{c['stick-slip']}" + (f" (joint{'s' if len(joints) > 1 else ''} {', '.join(joints)})" if joints else "")
+    return [f"{s['fast']} of {s['steps']}", f"{s['late']}", f"{s['unsettled']}", f"{s['median']:.2f}", f"{c['band']}",
+            drift, f"{stick} [{100 * s['base_rate']:.0f} %]", f"{c['ripple']}", f"{s['offset']:.3f}"]
+
+
+def _seeds_label(seeds) -> str:
+    return f"{seeds[0]}-{seeds[-1]}"
+
+
+def _readme_job(job):
+    """(kind, index, seeds) -> summaries by scene, in a worker process (the mods are rebuilt there: closures do
+    not pickle)."""
+    from multicontact import fidelity as F
+    kind, i, seeds = job
+    if kind == "4.2":
+        res = run_steps(seeds=seeds, mods=_readme_variants_42()[i][2])
+    else:
+        res = run_steps(scenes=("paper_4_1",), seeds=seeds, mods=tuple(F.VARIANTS[README_VARIANTS_41[i][0] - 1][1]))
+    return {scene: r["summary"] for scene, r in res.items()}
+
+
+def readme_tables(workers: int | None = None) -> tuple[list[str], list[str]]:
+    """The rows (without the header) of the README's 4.2 and 4.1 step tables, today's; the runs in ``workers``
+    processes (default one per core)."""
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+    jobs = [("4.2", i, seeds) for i in range(len(_readme_variants_42())) for seeds in README_SEEDS]
+    jobs += [("4.1", i, seeds) for i in range(len(README_VARIANTS_41)) for seeds in README_SEEDS]
+    with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
+        out = dict(zip(jobs, ex.map(_readme_job, jobs)))
+    rows42, rows41 = [], []
+    for i, (first, label, _) in enumerate(_readme_variants_42()):
+        for k, seeds in enumerate(README_SEEDS):
+            for scene, s in out[("4.2", i, seeds)].items():
+                if s["causes"]["coupling"]:  # the README leaves the column out: it cannot happen in these scenes
+                    raise AssertionError(f"{scene}: a step late by coupling")
+                name = first if k == 0 and scene == "paper_4_2_static" else label
+                rows42.append("| " + " | ".join([name, _seeds_label(seeds), "4.2 " + scene.split("_")[-1]] + _cells(s)
+                                                + [f"{s['settled_centred']} ({s['median_centred']:.2f})"]) + " |")
+    for i, (_, label) in enumerate(README_VARIANTS_41):
+        for seeds in README_SEEDS:
+            s = out[("4.1", i, seeds)]["paper_4_1"]
+            rows41.append("| " + " | ".join([label, _seeds_label(seeds)] + _cells(s)) + " |")
+    return rows42, rows41
+
+
+if __name__ == "__main__":  # python -m multicontact.fidelity_steps: the README's step tables
+    r42, r41 = readme_tables()
+    print("\n".join(r42) + "\n\n" + "\n".join(r41))
