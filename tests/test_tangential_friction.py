@@ -223,3 +223,15 @@ def test_compensation_keys_are_checked():
     with pytest.raises(ScenarioError, match=r"compensation.tangential_friction"):
         _scene(tangential_friction="oracle")
     assert not Experiment(_scene(), duration=0.05).ctrl.tangential_friction_on
+
+
+@pytest.mark.parametrize("size, flagged", [(0.99e3, False), (1.01e3, True)])
+def test_the_absurd_measurement_bound_is_max_force(size, flagged):
+    """|f_t| beyond TangentialFrictionModel.max_force (1 kN by default, the README's figure) is not obeyed; below it is."""
+    assert _core.TangentialFrictionModel("measured").max_force == 1e3
+    c = _controller(_core.TangentialFrictionModel("measured"))
+    c.set_tangential_force("tip", np.array([size, 0.0, 0.0]))  # tangential to the tip's normal -z
+    c.set_tangential_force("forearm", _tangential(F_T[1], CONTACTS[1][3]))
+    st = c.compute_torques(Q0, V0, np.zeros(2), F_N)
+    assert bool(st & int(mc.Status.INPUT_OUT_OF_RANGE)) == flagged
+    assert np.any(c.tangential_state("tip")["applied"] != 0.0) != flagged
