@@ -1,5 +1,5 @@
 """The README's campaign results: the shipped campaign's first 600 points, whose table is
-docs/results/campaign_4_2_static_600.csv. The figures the README quotes are computed here from that
+docs/data/campaign_4_2_static_600.csv. The figures the README quotes are computed here from that
 table (with the report's own success rule and bins), and a sample of its rows is re-run with today's
 code: a change that moves them fails here, and the table is regenerated with
 `multicontact campaign paper_4_2_static_robustness --limit 600 --format csv -o DIR` (DIR/results.csv)."""
@@ -14,7 +14,7 @@ from multicontact.campaign import ResultsTable, load_campaign, run_one
 from multicontact.campaign_report import _bins, success
 
 ROOT = Path(__file__).resolve().parents[1]
-TABLE = ROOT / "docs" / "results" / "campaign_4_2_static_600.csv"
+TABLE = ROOT / "docs" / "data" / "campaign_4_2_static_600.csv"
 #: columns that are the run's outcome (not its timing)
 SKIP = {"wall_s", "cpu_s", "message"}
 
@@ -22,6 +22,7 @@ SKIP = {"wall_s", "cpu_s", "message"}
 @pytest.fixture(scope="module")
 def table():
     camp = load_campaign("paper_4_2_static_robustness")
+    assert TABLE.is_file(), f"{TABLE} is missing (committed? .gitignore ignores results/)"
     rows = ResultsTable(TABLE, camp).rows
     return camp, [rows[i] for i in sorted(rows)]
 
