@@ -40,65 +40,72 @@ void PiForceController::setGains(double kp, double ki, double kv) {
   p_.kv = kv;
 }
 
-void PiForceController::reset(double f_measured) {
-  f_last_ = std::isfinite(f_measured) ? f_measured : 0.0;
-  e_last_ = integral_ = v_last_ = u_last_ = step_ = last_y_ = 0.0;
-  have_last_y_ = false;
-  same_count_ = 0;
-  faults_ = kSensorPlausible;
-  status_ = ForceStatus::Ok;
+void piForceReset(PiForceData& d, double f_measured) {
+  d.f_last = std::isfinite(f_measured) ? f_measured : 0.0;
+  d.e_last = d.integral = d.v_last = d.u_last = d.step = d.last_y = 0.0;
+  d.have_last_y = false;
+  d.same_count = 0;
+  d.faults = kSensorPlausible;
+  d.status = ForceStatus::Ok;
 }
 
-ForceStatus PiForceController::update(double y, double f_desired, double v_normal, double& u) {
+ForceStatus piForceUpdate(const PiForceParams& p, PiForceData& d, double y, double f_desired, double v_normal,
+                          double& u) {
   ForceStatus st = ForceStatus::Ok;
-  faults_ = kSensorPlausible;
-  step_ = 0.0;
-  bool y_ok = std::isfinite(y) && std::abs(y) <= p_.max_abs_reading;
+  d.faults = kSensorPlausible;
+  d.step = 0.0;
+  bool y_ok = std::isfinite(y) && std::abs(y) <= p.max_abs_reading;
   if (!y_ok) {
-    faults_ |= kSensorDropout;
-  } else if (p_.stuck_samples > 0) {
-    same_count_ = (have_last_y_ && y == last_y_) ? std::min(same_count_ + 1, p_.stuck_samples) : 0;
-    have_last_y_ = true;
-    last_y_ = y;
-    if (same_count_ + 1 >= p_.stuck_samples) {
-      faults_ |= kSensorStuck;
+    d.faults |= kSensorDropout;
+  } else if (p.stuck_samples > 0) {
+    d.same_count = (d.have_last_y && y == d.last_y) ? std::min(d.same_count + 1, p.stuck_samples) : 0;
+    d.have_last_y = true;
+    d.last_y = y;
+    if (d.same_count + 1 >= p.stuck_samples) {
+      d.faults |= kSensorStuck;
       y_ok = false;
     }
   }
   if (y_ok && std::isfinite(f_desired)) {
-    f_last_ = y;
-    e_last_ = f_desired - y;
-    step_ = p_.h * e_last_;
-    integral_ += step_;
-  } else if ((faults_ & kSensorStuck) && std::isfinite(f_desired)) {
-    e_last_ = f_desired - y;  // still follows the command (else a resting noise-free plant
-                              // would never move), but the frozen reading is not integrated
+    d.f_last = y;
+    d.e_last = f_desired - y;
+    d.step = p.h * d.e_last;
+    d.integral += d.step;
+  } else if ((d.faults & kSensorStuck) && std::isfinite(f_desired)) {
+    d.e_last = f_desired - y;  // still follows the command (else a resting noise-free plant
+                               // would never move), but the frozen reading is not integrated
   } else {
     st = ForceStatus::MeasurementRejected;
   }
   if (std::isfinite(v_normal)) {
-    v_last_ = v_normal;
+    d.v_last = v_normal;
   } else {
     st = ForceStatus::MeasurementRejected;
   }
-  double uk = p_.kp * e_last_ + p_.ki * integral_ - p_.kv * v_last_;
+  double uk = p.kp * d.e_last + p.ki * d.integral - p.kv * d.v_last;
   if (!std::isfinite(uk)) {
-    uk = u_last_;
+    uk = d.u_last;
     st = ForceStatus::MeasurementRejected;
   }
-  u = u_last_ = uk;
-  status_ = st;
+  u = d.u_last = uk;
+  d.status = st;
   return st;
+}
+
+void PiForceController::reset(double f_measured) { piForceReset(data_, f_measured); }
+
+ForceStatus PiForceController::update(double y, double f_desired, double v_normal, double& u) {
+  return piForceUpdate(p_, data_, y, f_desired, v_normal, u);
 }
 
 void PiForceController::setAppliedCommand(double u_applied) {
   if (!std::isfinite(u_applied)) return;
-  const double cut = u_last_ - u_applied;  // what the limit took away
-  if (step_ != 0.0 && cut != 0.0 && (step_ > 0.0) == (cut > 0.0)) {
-    integral_ -= step_;
-    step_ = 0.0;
+  const double cut = data_.u_last - u_applied;  // what the limit took away
+  if (data_.step != 0.0 && cut != 0.0 && (data_.step > 0.0) == (cut > 0.0)) {
+    data_.integral -= data_.step;
+    data_.step = 0.0;
   }
-  u_last_ = u_applied;
+  data_.u_last = u_applied;
 }
 
 }  // namespace multicontact

@@ -35,6 +35,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -168,6 +169,79 @@ Eigen::Vector3d aobClosedFormGains(double wn, double ks, double h);
 /// non-positive inputs or a settling time under kAobMinSettlingSamples servo periods.
 AobParams aobDesign(double settling_time, double ks, double h);
 
+/// The design in use (aob.md sec. 2-4 at the model stiffness ks): the padded augmented model
+/// (indices 0 f, 1 f_dot, 2 u_{k-1}, zero without a delay state, 3 p) and the gains, Lr = [L, 1]
+/// (the delay slot 0 without the delay state). Fixed-size: copied and re-scaled without allocation.
+struct AobDesign {
+  double ks = 0.0;  ///< [N/m]
+  double Lc = 0.0;  ///< reference gain
+  Eigen::Matrix4d Phi_r = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d Gam_r = Eigen::Vector4d::Zero();
+  Eigen::Vector4d Lr = Eigen::Vector4d::Zero();
+};
+
+/// The AOB's constant description (Pinocchio's Model / Data split, as ControllerModel): the
+/// parameters, validated, and what they determine. Changed only by set-up calls
+/// (Aob::setNoise, Aob::setModelStiffness).
+struct AobModel {
+  /// Validates `params` (std::invalid_argument naming the offending one) and builds the design.
+  explicit AobModel(const AobParams& params);
+  AobParams p;            ///< the parameters: Lc resolved (NaN: computed from L), the estimator's bounds resolved
+  bool has_delay = true;  ///< Td > 0: the delay state u_{k-1}
+  AobDesign design;       ///< at the nominal stiffness p.ks
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();  ///< diag(p.Q), the delay slot zero without the delay state
+  double edge_decay = 1.0;  ///< exp(-h / edge_time), the command-aware q_p's decay per cycle
+  double k_v_alpha = 0.0;   ///< 1 - exp(-h / velocity_stiffness_time), k_v's low-pass
+};
+
+/// The AOB's per-cycle state (the Data): the observer, the design in use (the model's, or
+/// re-designed for an on-line stiffness estimate, aob.md sec. 10), the variance window (sized
+/// once from the model), the stiffness estimator and the plausibility state. aobReset and
+/// aobUpdate allocate nothing.
+struct AobData {
+  explicit AobData(const AobModel& model);  ///< at rest (aobReset(model, data, 0))
+  AobDesign design;                          ///< in use
+  Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();  ///< in use: the model's, q_p raised after a command edge
+  Eigen::Vector4d x = Eigen::Vector4d::Zero();  ///< observer state
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();  ///< a-posteriori covariance
+  Eigen::Vector4d K = Eigen::Vector4d::Zero();  ///< last Kalman gain
+  double u_prev = 0.0, r_prev = 0.0;  ///< the last command (the applied one after setAppliedCommand), reference
+  double R = 1.0;                     ///< R used in the last update [N^2]
+  ForceStatus status = ForceStatus::Ok;
+  double k_v = 0.0;                   ///< the velocity measurement's stiffness (velocity_stiffness)
+  double edge_w = 0.0, fd_prev = 0.0;  ///< command-aware q_p: the raise's weight, the last command
+  bool have_fd = false;
+  // variance window: second differences of the readings (or the readings) in a ring buffer, and the two
+  // readings before
+  std::vector<double> buf;
+  std::size_t head = 0, count = 0, since_recompute = 0;
+  double sumsq = 0.0, y1 = 0.0, y2 = 0.0;
+  double mean = 0.0, m2 = 0.0;  // variance_from_readings: running mean and M2 of the readings
+  int n_hist = 0;               // readings in y1, y2 (0..2)
+  StiffnessEstimator est;
+  // plausibility (aob.md sec. 8)
+  std::uint32_t faults = kSensorPlausible;
+  bool limited = false;
+  bool missed = false;      // the last cycle(s) had no usable reading
+  bool recovering = false;  // corrections clipped to the gate until one fits
+  bool have_last_y = false;
+  double last_y = 0.0;
+  int same_count = 0;       // repeats of last_y (run length - 1)
+  int n_pending = 0;        // readings of the current run of gate rejections
+  double pending_raw[kAobMaxGateAccept] = {};
+  double pending_clamped[kAobMaxGateAccept] = {};
+  AobCounts counts;
+};
+
+/// Restart (Aob::reset): xhat = [f_measured, 0, 0, 0], P = Q, u_{k-1} = 0, the window emptied; the
+/// design in use is kept, the stiffness estimator restarts from its stiffness.
+void aobReset(const AobModel& model, AobData& data, double f_measured);
+/// One servo step (Aob::update): steps 1-5 of aob.md sec. 3 with the checks of sec. 8.
+ForceStatus aobUpdate(const AobModel& model, AobData& data, double y, double f_desired, double v_normal,
+                      double& u);
+
+/// One contact row's AOB as a ForceController: its AobModel and AobData kept in step (as
+/// Controller keeps a ControllerModel and its data).
 class Aob : public ForceController {
  public:
   /// Validates the parameters (std::invalid_argument naming the offending one), builds
@@ -186,19 +260,22 @@ class Aob : public ForceController {
   /// by the velocity bound (v_max) and the stiffness estimate (sec. 10; it may re-design the
   /// AOB within this call, allocation-free). u is always finite.
   ForceStatus update(double y, double f_desired, double v_normal, double& u) override;
-  double forceEstimate() const override { return x_(0); }
-  double period() const override { return p_.h; }
+  double forceEstimate() const override { return data_.x(0); }
+  double period() const override { return model_.p.h; }
   /// The next prediction uses u_applied as u_{k-1} (non-finite: ignored).
   void setAppliedCommand(double u_applied) override;
-  std::uint32_t sensorFaults() const override { return faults_; }
-  bool commandLimited() const override { return limited_; }
+  std::uint32_t sensorFaults() const override { return data_.faults; }
+  bool commandLimited() const override { return data_.limited; }
 
   // --- extra -----------------------------------------------------------------------------
   /// Set the observer's estimate (size dim()) and the previous command u_{k-1}; P -> Q.
   void setState(const Eigen::VectorXd& xhat, double u_prev);
 
-  /// The parameters in use (Python: a copy; change them with the setters below).
-  const AobParams& params() const { return p_; }
+  /// The parameters (Python: a copy; change them with the setters below): the model's, with the nominal
+  /// stiffness (the design in use: modelStiffness(), L(), Lc()).
+  const AobParams& params() const { return model_.p; }
+  const AobModel& model() const { return model_; }
+  const AobData& data() const { return data_; }
   /// R_init and fixed_R (validated as in the constructor); R in use follows at once when
   /// fixed or while the window is not full.
   void setNoise(double R_init, bool fixed_R);
@@ -207,31 +284,31 @@ class Aob : public ForceController {
   /// on ks). The observer state is kept. Throws std::invalid_argument on a bad ks. The
   /// stiffness estimator (if enabled) re-designs through the same, allocation-free step.
   void setModelStiffness(double ks);
-  double modelStiffness() const { return p_.ks; }  ///< k_s of the design in use [N/m]
+  double modelStiffness() const { return data_.design.ks; }  ///< k_s of the design in use [N/m]
   /// The nominal k_s (constructor / setModelStiffness), the stiffness estimate's fallback.
-  double nominalStiffness() const { return ks_nominal_; }
+  double nominalStiffness() const { return model_.p.ks; }
   /// The on-line estimate [N/m] and its standard deviation (NaN when estimation is off).
   double stiffnessEstimate() const;
   double stiffnessStddev() const;
   /// k_v of the velocity measurement v = f_dot / k_v [N/m] (the design's k_s unless velocity_stiffness).
-  double velocityStiffness() const { return p_.velocity_stiffness ? k_v_ : p_.ks; }
-  const StiffnessEstimator& stiffnessEstimator() const { return est_; }
-  const AobCounts& counts() const { return counts_; }
-  bool recovering() const { return recovering_; }  ///< the command's change is being bounded
-  int dim() const { return has_delay_ ? 4 : 3; }  ///< observer state dimension
-  bool hasDelayState() const { return has_delay_; }
+  double velocityStiffness() const { return model_.p.velocity_stiffness ? data_.k_v : data_.design.ks; }
+  const StiffnessEstimator& stiffnessEstimator() const { return data_.est; }
+  const AobCounts& counts() const { return data_.counts; }
+  bool recovering() const { return data_.recovering; }  ///< the command's change is being bounded
+  int dim() const { return model_.has_delay ? 4 : 3; }  ///< observer state dimension
+  bool hasDelayState() const { return model_.has_delay; }
 
-  double forceRate() const { return x_(1); }      ///< estimated f_dot [N/s]
-  double delayedInput() const { return x_(2); }   ///< estimated u_{k-1} (0 if Td = 0)
-  double activeState() const { return x_(3); }    ///< phat, input disturbance (units of u)
-  double R() const { return R_; }                 ///< R used in the last update [N^2]
-  double lastU() const { return u_prev_; }  ///< last command (the applied one after setAppliedCommand)
-  double lastReference() const { return r_prev_; }
-  ForceStatus status() const { return status_; }
-  double Lc() const { return Lc_; }
+  double forceRate() const { return data_.x(1); }      ///< estimated f_dot [N/s]
+  double delayedInput() const { return data_.x(2); }   ///< estimated u_{k-1} (0 if Td = 0)
+  double activeState() const { return data_.x(3); }    ///< phat, input disturbance (units of u)
+  double R() const { return data_.R; }                 ///< R used in the last update [N^2]
+  double lastU() const { return data_.u_prev; }  ///< last command (the applied one after setAppliedCommand)
+  double lastReference() const { return data_.r_prev; }
+  ForceStatus status() const { return data_.status; }
+  double Lc() const { return data_.design.Lc; }
   /// The active-state weight in use (Q[3], raised after a command edge with q_p_edge).
-  double activeWeight() const { return Qm_(3, 3); }
-  int windowCount() const { return static_cast<int>(count_); }
+  double activeWeight() const { return data_.Q(3, 3); }
+  int windowCount() const { return static_cast<int>(data_.count); }
 
   Eigen::VectorXd xhat() const;  ///< observer state, size dim()
   Eigen::VectorXd K() const;     ///< last Kalman gain, size dim()
@@ -243,57 +320,11 @@ class Aob : public ForceController {
   Eigen::MatrixXd PhiN() const;  ///< Phi_r - Gam_r L_r
 
  private:
-  void build();  // validates p_ and builds the model from it (throws std::invalid_argument)
-  void applyStiffness(double ks);  // re-scaled design for ks, no allocation, no checks
-  void pushSample(double y);
-  void pushReading(double y);
-  double windowVariance() const;  // of the window's count_ entries (count_ >= 2)
-  void flushPending(bool genuine);
   Eigen::VectorXd compress(const Eigen::Vector4d& v) const;
   Eigen::MatrixXd compress(const Eigen::Matrix4d& m) const;
 
-  AobParams p_;
-  bool has_delay_ = true;
-  Eigen::Matrix4d Phi_r_ = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d Gam_r_ = Eigen::Vector4d::Zero();
-  Eigen::Vector4d Lr_ = Eigen::Vector4d::Zero();
-  Eigen::Matrix4d Qm_ = Eigen::Matrix4d::Zero();
-  double Lc_ = 0.0;
-  double ks_nominal_ = 0.0;
-  double k_v_ = 0.0, k_v_alpha_ = 0.0;  // velocity measurement's stiffness (velocity_stiffness)
-  double edge_w_ = 0.0, edge_decay_ = 1.0, fd_prev_ = 0.0;  // command-aware q_p (q_p_edge)
-  bool have_fd_ = false;
-
-  Eigen::Vector4d x_ = Eigen::Vector4d::Zero();
-  Eigen::Matrix4d P_ = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d K_ = Eigen::Vector4d::Zero();
-  double u_prev_ = 0.0;
-  double r_prev_ = 0.0;
-  double R_ = 1.0;
-  ForceStatus status_ = ForceStatus::Ok;
-
-  // variance window: second differences of the readings (ring buffer, allocated at
-  // construction) and the two readings before
-  std::vector<double> buf_;
-  std::size_t head_ = 0, count_ = 0, since_recompute_ = 0;
-  double sumsq_ = 0.0, y1_ = 0.0, y2_ = 0.0;
-  double mean_ = 0.0, m2_ = 0.0;  // variance_from_readings: running mean and M2 of the readings
-  int n_hist_ = 0;  // readings in y1_, y2_ (0..2)
-
-  StiffnessEstimator est_;
-
-  // plausibility state
-  std::uint32_t faults_ = kSensorPlausible;
-  bool limited_ = false;
-  bool missed_ = false;      // the last cycle(s) had no usable reading
-  bool recovering_ = false;  // corrections clipped to the gate until one fits
-  bool have_last_y_ = false;
-  double last_y_ = 0.0;
-  int same_count_ = 0;       // repeats of last_y_ (run length - 1)
-  int n_pending_ = 0;        // readings of the current run of gate rejections
-  double pending_raw_[kAobMaxGateAccept] = {};
-  double pending_clamped_[kAobMaxGateAccept] = {};
-  AobCounts counts_;
+  AobModel model_;
+  AobData data_;
 };
 
 }  // namespace multicontact

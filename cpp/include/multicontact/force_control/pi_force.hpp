@@ -10,6 +10,8 @@
 // PI has no model that predicts the reading.
 #pragma once
 
+#include <cstdint>
+
 #include "multicontact/force_control/force_controller.hpp"
 
 namespace multicontact {
@@ -23,6 +25,29 @@ struct PiForceParams {
   double max_abs_reading = 1e6;    ///< |y| beyond this is no reading (dropout) [N], > 0
 };
 
+/// The PI's per-cycle state (Pinocchio's Model / Data split: the validated PiForceParams are its
+/// model, changed only by set-up calls, PiForceController::setGains).
+struct PiForceData {
+  double f_last = 0.0;    ///< the last valid measurement (the force estimate)
+  double e_last = 0.0;    ///< the last valid error
+  double integral = 0.0;
+  double v_last = 0.0;    ///< the last finite normal velocity
+  double u_last = 0.0;    ///< the last command (the applied one after setAppliedCommand)
+  double step = 0.0;      ///< this cycle's integration increment (undone by setAppliedCommand)
+  double last_y = 0.0;
+  bool have_last_y = false;
+  int same_count = 0;
+  std::uint32_t faults = kSensorPlausible;
+  ForceStatus status = ForceStatus::Ok;
+};
+
+/// Restart: the integral and error cleared, the force estimate f_measured (if finite).
+void piForceReset(PiForceData& data, double f_measured);
+/// One servo step (PiForceController::update).
+ForceStatus piForceUpdate(const PiForceParams& params, PiForceData& data, double y, double f_desired,
+                          double v_normal, double& u);
+
+/// One contact row's PI as a ForceController: its parameters and PiForceData kept in step.
 class PiForceController : public ForceController {
  public:
   /// Throws std::invalid_argument naming the parameter (negative/non-finite gain, h <= 0).
@@ -36,31 +61,26 @@ class PiForceController : public ForceController {
   /// u is always finite.
   ForceStatus update(double y, double f_desired, double v_normal, double& u) override;
   /// Last valid measurement.
-  double forceEstimate() const override { return f_last_; }
+  double forceEstimate() const override { return data_.f_last; }
   double period() const override { return p_.h; }
   /// Conditional integration: undo this cycle's integration step if it drove u further
   /// in the direction the limit cut (non-finite: ignored).
   void setAppliedCommand(double u_applied) override;
-  std::uint32_t sensorFaults() const override { return faults_; }
+  std::uint32_t sensorFaults() const override { return data_.faults; }
 
   /// The parameters in use (Python: a copy; change gains with setGains).
   const PiForceParams& params() const { return p_; }
   /// New gains, validated as in the constructor; the integral is kept.
   void setGains(double kp, double ki, double kv);
-  double integral() const { return integral_; }
-  double error() const { return e_last_; }
-  double lastU() const { return u_last_; }  ///< last command (the applied one after setAppliedCommand)
-  ForceStatus status() const { return status_; }
+  double integral() const { return data_.integral; }
+  double error() const { return data_.e_last; }
+  double lastU() const { return data_.u_last; }  ///< last command (the applied one after setAppliedCommand)
+  ForceStatus status() const { return data_.status; }
+  const PiForceData& data() const { return data_; }
 
  private:
   PiForceParams p_;
-  double f_last_ = 0.0, e_last_ = 0.0, integral_ = 0.0, v_last_ = 0.0, u_last_ = 0.0;
-  double step_ = 0.0;  // this cycle's integration increment (undone by setAppliedCommand)
-  double last_y_ = 0.0;
-  bool have_last_y_ = false;
-  int same_count_ = 0;
-  std::uint32_t faults_ = kSensorPlausible;
-  ForceStatus status_ = ForceStatus::Ok;
+  PiForceData data_;
 };
 
 }  // namespace multicontact
