@@ -211,7 +211,8 @@ void bind_force_control(nb::module_& m) {
       .def("set_state", &Aob::setState, "xhat"_a, "u_prev"_a = 0.0,
            "Set the observer state (size dim) and the previous command; P -> Q.")
       .def_prop_ro("params", [](const Aob& a) { return a.params(); },
-                   "a copy of the parameters in use (set_noise / set_model_stiffness change them)")
+                   "a copy of the parameters (the model's: set_noise / set_model_stiffness change them; after an "
+                   "on-line re-design the design in use is model_stiffness, L, Lc)")
       .def("set_noise", &Aob::setNoise, "R_init"_a, "fixed_R"_a,
            "R_init [N^2] (> 0) and fixed_R, validated.")
       .def("set_model_stiffness", &Aob::setModelStiffness, "ks"_a,
