@@ -217,3 +217,57 @@ def test_the_readme_step_tables_are_todays():
     stale = [r for r in r42 + r41 if r not in have]
     assert not stale, ("README's step tables are stale (`python -m multicontact.fidelity_steps`); today's rows not "
                        "in it:\n" + "\n".join(stale))
+
+
+@pytest.fixture(scope="module")
+def remedy_attributions():
+    """`multicontact attribute` of 4.2 static with the keys of fidelity table rows 5, 6, 8 and 9 (the scene's
+    seed; ~6 s each): {row: {variant: {contact: row}}}."""
+    import tomllib
+    from pathlib import Path
+
+    from multicontact import attribution as A
+    from multicontact import fidelity as F
+    from multicontact.scenario import load_scenario
+    sc0 = load_scenario("paper_4_2_static")
+    out = {}
+    for v in (5, 6, 8, 9):
+        data = tomllib.loads(Path(sc0.path).read_text())
+        for f in F.VARIANTS[v - 1][1]:
+            f(data)
+        real = A.load_scenario_dict
+        A.load_scenario_dict = lambda s, data=data: (data, Path(sc0.path))
+        try:
+            res = A.attribute("paper_4_2_static")
+        finally:
+            A.load_scenario_dict = real
+        out[v] = {r["variant"]: r["contacts"] for r in res["rows"] if r["status"] == "ok"}
+    return out
+
+
+def test_the_readme_attribute_figures_under_the_remedies(remedy_attributions):
+    """The Fidelity section's `multicontact attribute` figures of 4.2 static with the remedies' keys (an audit found
+    them unchecked): with the tangential compensation (row 5) switching it off leaves 1 instead of 4 of the table's 4
+    steps unsettled; the command-aware observer (row 6) 2 of 12 not at the command, 3 without it, none unsettled
+    without noise; the velocity aid (row 8) 0 and 2 without it, medians 0.40-0.53 s without noise; its estimated
+    stiffness (row 9) every step at the command, the command medians 0.30 / 0.32 / 0.35, 0.48 / 0.47 / 0.50 with the
+    model's stiffness, 0.27 / 0.29 / 0.30 without noise, 0.27 / 0.27 / 0.25 s with the exact model."""
+    R = remedy_attributions
+
+    def not_at_command(v, row):
+        return sum(c["n_unsettled_command"] for c in R[v][row].values())
+
+    def medians(v, row, key="settling_command_median"):
+        return tuple(round(R[v][row][n][key], 2) for n in ("forearm", "table", "board"))
+    assert R[5]["baseline"]["table"]["n_unsettled"] == 4 and R[5]["no tangential friction compensation"]["table"][
+        "n_unsettled"] == 1
+    assert not_at_command(6, "baseline") == 2 and not_at_command(6, "no command-aware observer") == 3
+    assert sum(c["n_unsettled"] for c in R[6]["no sensor noise"].values()) == 0
+    assert not_at_command(8, "baseline") == 0 and not_at_command(8, "no velocity aid") == 2
+    m = medians(8, "no sensor noise", "settling_median")
+    assert min(m) == 0.40 and max(m) == 0.53, m
+    assert not_at_command(9, "baseline") == 0
+    assert medians(9, "baseline") == (0.30, 0.32, 0.35)
+    assert medians(9, "model stiffness in the velocity aid") == (0.48, 0.47, 0.50)
+    assert medians(9, "no sensor noise") == (0.27, 0.29, 0.30)
+    assert medians(9, "exact model") == (0.27, 0.27, 0.25)
