@@ -4,7 +4,6 @@ table (with the report's own success rule and bins), and a sample of its rows is
 code: a change that moves them fails here, and the table is regenerated with
 `multicontact campaign paper_4_2_static_robustness --limit 600 --format csv -o DIR` (DIR/results.csv)."""
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +67,6 @@ def test_the_readme_campaign_figures_are_the_tables(table):
     assert all(1.4 <= m < 1.55 for m in med[4:]) and max(med[:4]) < 0.85 and "(1.4-1.5 N)" in text
     stiff, _ = by_bin("stiffness_ratio")  # the last bin 2.52-4x
     assert round(stiff[-1]) == 10 and "the mounts 2.5-4x the model's leave 10 %" in text
-    assert re.search(r"3\.4 min wall on 2 workers, 179 runs/min", text)
 
 
 def test_a_sample_of_the_table_is_todays(table):

@@ -30,10 +30,13 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
     afile.write_text("x")
     pickled = tmp_path / "objects.npz"
     np.savez(pickled, t=np.array([{"not": "a log"}], dtype=object))
-    partial, notlog = tmp_path / "partial.npz", tmp_path / "notlog.npz"
+    partial, notlog, older = tmp_path / "partial.npz", tmp_path / "notlog.npz", tmp_path / "older.npz"
     np.savez(partial, t=np.zeros(3), f_desired=np.zeros((3, 1)), f_true=np.zeros((3, 1)), f_measured=np.zeros((3, 1)),
              contact_names=np.array(["c"]))
     np.savez(notlog, x=np.zeros(3))
+    n = 3  # the core keys of a run's log (cli.LOG_CORE), nothing else
+    np.savez(older, t=np.arange(n) * 0.002, q=np.zeros((n, 6)), qd=np.zeros((n, 6)), tau=np.zeros((n, 6)),
+             f_desired=np.zeros((n, 1)), f_measured=np.zeros((n, 1)), f_true=np.zeros((n, 1)), contact_names=np.array(["c"]))
     cases = [
         (["campaign", str(tmp_path / "missing.toml")], "not found"),
         (["campaign", str(bad)], "robot.nothing"),
@@ -51,12 +54,11 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
         (["plot"], "log"),
         (["plot", str(tmp_path / "missing.npz")], "cannot read the log"),
         (["plot", str(pickled)], "not a multicontact log.npz"),
-        (["plot", str(partial)], "not a multicontact run's log (no "),  # the keys plot reads first, not the rest
+        (["plot", str(partial)], "not a multicontact run's log (no "),  # a log without the core keys
+        (["plot", str(older)], "lacks 'R', which this command reads"),  # the core keys, not every figure's
         (["render", "paper_4_1", "--log", str(notlog), "--still", str(tmp_path / "s.png")], "not a multicontact run"),
-        (["render", "paper_4_2_static", "--duration", "0.0009", "-o", str(tmp_path / "v.mp4"), "--quiet"],
-         "shorter than one servo period"),
         (["run", "paper_4_1", "--duration", "0.002", "-o", str(tmp_path / "r"), "--quiet"],
-         "shorter than the two servo periods"),
+         "rounds to fewer than the two servo cycles"),
         (["design", "--tradeoff", str(afile / "t.png"), "--runs", "1", "--duration", "0.3"], "cannot write"),
     ]
     for args, what in cases:
@@ -96,3 +98,15 @@ def test_friction_id_errors_are_one_line(capsys):
     from multicontact.friction_id import main as fid_main
     for args, what in ((["nosuch"], "not found"), (["g1_hands"], "fixed-base"), (["a", "b"], "unrecognized")):
         assert what in _one_line_exit_2(capsys, args, fid_main), args
+
+
+def test_render_duration_under_one_servo_cycle(tmp_path, capsys):
+    """(after the rendering check: needs offscreen rendering)"""
+    from multicontact import render
+    try:
+        render.check_available()
+    except render.RenderUnavailable as e:
+        pytest.skip(f"no offscreen rendering here: {e}")
+    err = _one_line_exit_2(capsys, ["render", "paper_4_2_static", "--duration", "0.0009", "-o", str(tmp_path / "v.mp4"),
+                                    "--quiet"])
+    assert "rounds to no servo cycle" in err, err

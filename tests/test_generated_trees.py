@@ -102,11 +102,13 @@ def test_each_update_call_releases_the_gil():
     span, stamps, done = [], [], threading.Event()
 
     def work():
-        span.append(time.monotonic())
-        for _ in range(3000):
-            ctrl.update(q, v, f, f)
-        span.append(time.monotonic())
-        done.set()
+        try:
+            span.append(time.monotonic())
+            for _ in range(3000):
+                ctrl.update(q, v, f, f)
+            span.append(time.monotonic())
+        finally:
+            done.set()
 
     def spin():
         while not done.is_set():
@@ -114,15 +116,17 @@ def test_each_update_call_releases_the_gil():
             time.sleep(0)
 
     old = sys.getswitchinterval()
-    sys.setswitchinterval(1000.0)
+    sys.setswitchinterval(2.0)  # ~10x the loop's 0.1-0.2 s: no forced hand-over inside it
     try:
         threads = [threading.Thread(target=spin), threading.Thread(target=work)]
         for t in threads:
             t.start()
         for t in threads:
-            t.join()
+            t.join(timeout=60)
     finally:
         sys.setswitchinterval(old)
+        done.set()
+    assert len(span) == 2, "the update loop did not finish"
     t0, t1 = span
     middle = [t for t in stamps if t0 + (t1 - t0) / 3 < t < t1 - (t1 - t0) / 3]
     assert len(middle) > 100, (t1 - t0, len(middle))

@@ -213,10 +213,16 @@ def test_the_readme_step_tables_are_todays():
     (~50 s on 2 cores; an audit found 13 of their 22 rows stale after a change of the code's rounding)."""
     from multicontact.fidelity_steps import readme_tables
     r42, r41 = readme_tables()
-    have = set(README.read_text().splitlines())
-    stale = [r for r in r42 + r41 if r not in have]
-    assert not stale, ("README's step tables are stale (`python -m multicontact.fidelity_steps`); today's rows not "
-                       "in it:\n" + "\n".join(stale))
+    lines = README.read_text().splitlines()
+
+    def table(head):  # the README's rows under the header line that starts so
+        i = next(k for k, ln in enumerate(lines) if ln.startswith(head)) + 2
+        j = next(k for k in range(i, len(lines)) if not lines[k].startswith("| "))
+        return lines[i:j]
+    have = table("| variant | seeds | scene | settled <= 0.30 s") + table("| variant | seeds | settled <= 0.30 s")
+    stale = [f"README: {h}\ntoday:  {t}" for h, t in zip(have, r42 + r41) if h != t]
+    assert len(have) == len(r42 + r41) and not stale, (
+        "README's step tables are stale (`python -m multicontact.fidelity_steps`):\n" + "\n".join(stale))
 
 
 @pytest.fixture(scope="module")

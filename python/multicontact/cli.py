@@ -19,6 +19,7 @@ cannot do (RenderUnavailable: no EGL, no imageio-ffmpeg) are one line and exit s
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -45,10 +46,10 @@ def run_one(scenario, out: Path | None, duration=None, progress=True, figures=Tr
 
     sc = load_scenario(scenario)
     d = sc.duration if duration is None else duration
-    if d is not None and round(d / sc.timing.control_dt) < 2:  # (the metrics need two cycles)
+    if math.isfinite(d) and d > 0 and round(d / sc.timing.control_dt) < 2:  # (others: Experiment's error)
         from multicontact.scenario import ScenarioError
-        raise ScenarioError(sc.path, "duration", f"{d:g} s is shorter than the two servo periods the metrics need "
-                            f"({2 * sc.timing.control_dt:g} s)")
+        raise ScenarioError(sc.path, "duration", f"{d:g} s rounds to fewer than the two servo cycles the metrics "
+                            f"need (control_dt {sc.timing.control_dt:g} s)")
     out = Path(out) if out is not None else Path("results") / sc.name
     out.mkdir(parents=True, exist_ok=True)  # an output that cannot be written fails before the run
     try:
@@ -209,15 +210,22 @@ def _render_cmd(a) -> int:
             print(f"multicontact: error: the log {lp} is not of scenario {sc.name!r} (contacts "
                   f"{', '.join(str(x) for x in log['contact_names'])})", file=sys.stderr)
             return 2
-    if a.still is not None:
-        p = write_still(sc, a.still, log)
-        print(f"{sc.name}: wrote {p}")
-        return 0
-    if log is None:
-        from multicontact.experiment import run_scenario
-        log = run_scenario(sc, duration=a.duration, progress=not a.quiet).log
-    out = a.out if a.out is not None else Path("results") / sc.name / "video.mp4"
-    p = write_video(sc, log, out, fps=a.fps or FPS, duration=a.duration, progress=not a.quiet)
+    from multicontact.render import check_available
+    check_available()  # after the inputs' checks, before a run: a machine that cannot render fails now
+    try:
+        if a.still is not None:
+            p = write_still(sc, a.still, log)
+            print(f"{sc.name}: wrote {p}")
+            return 0
+        if log is None:
+            from multicontact.experiment import run_scenario
+            log = run_scenario(sc, duration=a.duration, progress=not a.quiet).log
+        out = a.out if a.out is not None else Path("results") / sc.name / "video.mp4"
+        p = write_video(sc, log, out, fps=a.fps or FPS, duration=a.duration, progress=not a.quiet)
+    except KeyError as e:  # (only a given log can lack a key)
+        if a.log is None:
+            raise
+        return _missing_key(lp, e)
     print(f"{sc.name}: wrote {p}")
     return 0
 
@@ -226,23 +234,32 @@ def _count(n: int, what: str) -> str:
     return f"{n} {what}" + ("" if n == 1 else "s")
 
 
+#: the keys a log must hold to be a run's at all (every build wrote them); a command that reads more says which is missing
+LOG_CORE = ("t", "q", "qd", "tau", "f_desired", "f_measured", "f_true", "contact_names")
+
+
 def _read_log(path):
-    """(file, log) of a run's log.npz or its folder, holding every key a run writes (runlog.RUN_KEYS);
-    (file, None) after a one-line error."""
-    from multicontact.runlog import RUN_KEYS, load_log
+    """(file, log) of a run's log.npz or its folder, holding LOG_CORE; (file, None) after a one-line error."""
+    from multicontact.runlog import load_log
     lp = path / "log.npz" if path.is_dir() else path
     try:
         log = load_log(lp)
     except (OSError, ValueError) as e:
         print(f"multicontact: error: cannot read the log {lp}: {e}", file=sys.stderr)
         return lp, None
-    missing = [k for k in RUN_KEYS if k not in log]
+    missing = [k for k in LOG_CORE if k not in log]
     if missing:
-        more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
-        print(f"multicontact: error: {lp} is not a multicontact run's log (no {', '.join(missing[:5])}{more}; "
+        print(f"multicontact: error: {lp} is not a multicontact run's log (no {', '.join(missing)}; "
               "docs/log_reference.md)", file=sys.stderr)
         return lp, None
     return lp, log
+
+
+def _missing_key(lp, e: KeyError) -> int:
+    """A log that lacks a key the command reads (an older build's, or edited): one line, exit 2."""
+    print(f"multicontact: error: {lp} lacks {e.args[0]!r}, which this command reads (docs/log_reference.md)",
+          file=sys.stderr)
+    return 2
 
 
 def _plot(a) -> int:
@@ -252,7 +269,10 @@ def _plot(a) -> int:
         return 2
     out = a.out if a.out is not None else lp.parent / "figures"
     title = a.title if a.title is not None else (str(log["scenario_name"]) if "scenario_name" in log else lp.parent.name)
-    files = make_figures(log, out, title=title, paper_signs=a.paper_signs)
+    try:
+        files = make_figures(log, out, title=title, paper_signs=a.paper_signs)
+    except KeyError as e:
+        return _missing_key(lp, e)
     print(f"wrote {len(files)} figures to {out}/: {', '.join(f.name for f in files)}")
     return 0
 
@@ -339,9 +359,9 @@ def main(argv=None) -> int:
     from multicontact.render import RenderUnavailable
     from multicontact.scenario import ScenarioError
     try:
-        if getattr(a, "video", False) or (a.cmd == "render"):
+        if getattr(a, "video", False):
             from multicontact.render import check_available
-            check_available()  # before a run: a machine that cannot render fails now
+            check_available()  # before a run: a machine that cannot render fails now (render: after its inputs' checks)
         if a.cmd == "list":
             from multicontact.scenario import load_scenario, shipped_scenarios
             for f in shipped_scenarios():

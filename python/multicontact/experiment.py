@@ -94,7 +94,7 @@ class Experiment:
             raise ScenarioError(sc.path, "duration", f"must be a positive number of seconds, got {self.duration}")
         self.h = H = sc.timing.control_dt
         if round(self.duration / H) < 1:
-            raise ScenarioError(sc.path, "duration", f"{self.duration:g} s is shorter than one servo period ({H:g} s)")
+            raise ScenarioError(sc.path, "duration", f"{self.duration:g} s rounds to no servo cycle (control_dt {H:g} s)")
         self.scene = scene = build_scene(sc)
         path = str(scene.robot_file)
         try:

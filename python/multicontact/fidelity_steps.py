@@ -280,7 +280,7 @@ def markdown(res: dict, per_step: bool = False, sensing: bool = False) -> str:
 
 # ---------------------------------------------------------------------------------------------------------
 # The README's two step tables (section "Fidelity": 4.2 and 4.1 step by step), as the README prints them:
-#   python -m multicontact.fidelity_steps   (about 2 min on 2 cores)
+#   python -m multicontact.fidelity_steps   (about 50 s on 2 quiet cores, 1.5 min on one)
 
 #: 4.2: (label of the first row, of the others, the variant's mods as `multicontact fidelity --steps` builds them)
 def _readme_variants_42():
@@ -331,11 +331,13 @@ def _readme_job(job):
 def readme_tables(workers: int | None = None) -> tuple[list[str], list[str]]:
     """The rows (without the header) of the README's 4.2 and 4.1 step tables, today's; the runs in ``workers``
     processes (default one per core)."""
+    import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
     jobs = [("4.2", i, seeds) for i in range(len(_readme_variants_42())) for seeds in README_SEEDS]
     jobs += [("4.1", i, seeds) for i in range(len(README_VARIANTS_41)) for seeds in README_SEEDS]
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
+    # spawned, not forked: the caller may have threads (a test process with Dask or EGL before it)
+    with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=multiprocessing.get_context("spawn")) as ex:
         out = dict(zip(jobs, ex.map(_readme_job, jobs)))
     rows42, rows41 = [], []
     for i, (first, label, _) in enumerate(_readme_variants_42()):

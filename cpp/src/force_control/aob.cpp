@@ -215,7 +215,7 @@ namespace {
 // The design re-scaled to the stiffness ks keeping its poles (aob.hpp): only ks's entries of the
 // model and L1, L2, Lc change (by ks_old / ks); the nominal closed loop stays stable, so the model's
 // checks are not repeated. No allocation.
-void rescale(AobDesign& g, const AobModel& m, double ks) {
+void rescale(AobDiscreteDesign& g, const AobModel& m, double ks) {
   const double s = g.ks / ks;
   g.ks = ks;
   g.Lr(0) *= s;

@@ -35,6 +35,7 @@ import argparse
 import math
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -216,6 +217,7 @@ def run_tradeoff(path, settling_time: float = 0.23, ks: float = 6000.0, h: float
     ``scene`` the scene's scan (tradeoff.scene_scan) beside it."""
     from .tradeoff import SCENE_QP_SCAN, plot_tradeoff, scene_scan, tradeoff_scan
     out = sys.stdout if out is None else out
+    Path(path).resolve().parent.mkdir(parents=True, exist_ok=True)  # an unwritable place fails before the runs
     if noise <= 0.0:
         raise ValueError("--tradeoff needs --noise > 0 (the ripple is the noise passed on)")
     if scene is not None:  # a bad scenario is reported before the plant's scan runs
@@ -269,7 +271,7 @@ def main(argv=None) -> int:
     except ValueError as e:
         print(f"multicontact: error: {e}", file=sys.stderr)
         return 2
-    except OSError as e:  # the figure's folder cannot be written (a file in its path, no permission)
+    except OSError as e:  # the figure's folder cannot be made or written (a file in its path, no permission)
         print(f"multicontact: error: cannot write the figure: {e}", file=sys.stderr)
         return 2
     return 0

@@ -172,7 +172,7 @@ AobParams aobDesign(double settling_time, double ks, double h);
 /// The design in use (aob.md sec. 2-4 at the model stiffness ks): the padded augmented model
 /// (indices 0 f, 1 f_dot, 2 u_{k-1}, zero without a delay state, 3 p) and the gains, Lr = [L, 1]
 /// (the delay slot 0 without the delay state). Fixed-size: copied and re-scaled without allocation.
-struct AobDesign {
+struct AobDiscreteDesign {
   double ks = 0.0;  ///< [N/m]
   double Lc = 0.0;  ///< reference gain
   Eigen::Matrix4d Phi_r = Eigen::Matrix4d::Zero();
@@ -188,7 +188,7 @@ struct AobModel {
   explicit AobModel(const AobParams& params);
   AobParams p;            ///< the parameters: Lc resolved (NaN: computed from L), the estimator's bounds resolved
   bool has_delay = true;  ///< Td > 0: the delay state u_{k-1}
-  AobDesign design;       ///< at the nominal stiffness p.ks
+  AobDiscreteDesign design;  ///< at the nominal stiffness p.ks
   Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();  ///< diag(p.Q), the delay slot zero without the delay state
   double edge_decay = 1.0;  ///< exp(-h / edge_time), the command-aware q_p's decay per cycle
   double k_v_alpha = 0.0;   ///< 1 - exp(-h / velocity_stiffness_time), k_v's low-pass
@@ -200,7 +200,7 @@ struct AobModel {
 /// aobUpdate allocate nothing.
 struct AobData {
   explicit AobData(const AobModel& model);  ///< at rest (aobReset(model, data, 0))
-  AobDesign design;                          ///< in use
+  AobDiscreteDesign design;  ///< in use
   Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();  ///< in use: the model's, q_p raised after a command edge
   Eigen::Vector4d x = Eigen::Vector4d::Zero();  ///< observer state
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();  ///< a-posteriori covariance
@@ -233,6 +233,7 @@ struct AobData {
   AobCounts counts;
 };
 
+/// The free functions take a data made for that model (AobData(model): its window's size, the delay state).
 /// Restart (Aob::reset): xhat = [f_measured, 0, 0, 0], P = Q, u_{k-1} = 0, the window emptied; the
 /// design in use is kept, the stiffness estimator restarts from its stiffness.
 void aobReset(const AobModel& model, AobData& data, double f_measured);
