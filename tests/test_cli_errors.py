@@ -34,7 +34,7 @@ def test_campaign_render_plot_errors(tmp_path, capsys):
     np.savez(partial, t=np.zeros(3), f_desired=np.zeros((3, 1)), f_true=np.zeros((3, 1)), f_measured=np.zeros((3, 1)),
              contact_names=np.array(["c"]))
     np.savez(notlog, x=np.zeros(3))
-    n = 3  # the core keys of a run's log (cli.LOG_CORE), nothing else
+    n = 3  # the core keys of a run's log (runlog.CORE_KEYS), nothing else
     np.savez(older, t=np.arange(n) * 0.002, q=np.zeros((n, 6)), qd=np.zeros((n, 6)), tau=np.zeros((n, 6)),
              f_desired=np.zeros((n, 1)), f_measured=np.zeros((n, 1)), f_true=np.zeros((n, 1)), contact_names=np.array(["c"]))
     cases = [

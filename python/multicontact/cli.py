@@ -234,20 +234,16 @@ def _count(n: int, what: str) -> str:
     return f"{n} {what}" + ("" if n == 1 else "s")
 
 
-#: the keys a log must hold to be a run's at all (every build wrote them); a command that reads more says which is missing
-LOG_CORE = ("t", "q", "qd", "tau", "f_desired", "f_measured", "f_true", "contact_names")
-
-
 def _read_log(path):
-    """(file, log) of a run's log.npz or its folder, holding LOG_CORE; (file, None) after a one-line error."""
-    from multicontact.runlog import load_log
+    """(file, log) of a run's log.npz or its folder, holding runlog.CORE_KEYS; (file, None) after a one-line error."""
+    from multicontact.runlog import CORE_KEYS, load_log
     lp = path / "log.npz" if path.is_dir() else path
     try:
         log = load_log(lp)
     except (OSError, ValueError) as e:
         print(f"multicontact: error: cannot read the log {lp}: {e}", file=sys.stderr)
         return lp, None
-    missing = [k for k in LOG_CORE if k not in log]
+    missing = [k for k in CORE_KEYS if k not in log]
     if missing:
         print(f"multicontact: error: {lp} is not a multicontact run's log (no {', '.join(missing)}; "
               "docs/log_reference.md)", file=sys.stderr)

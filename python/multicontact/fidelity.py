@@ -163,6 +163,17 @@ def _stiffness(d):
         c["stiffness_estimation"] = True
 
 
+def steps_mods(variant: int | None = None, velocity_aided: bool = False, velocity_stiffness: str = "model",
+               stiffness_scale: float | None = None) -> tuple:
+    """The scenario changes of `multicontact fidelity --steps`: the fidelity table's row ``variant`` (1-based), or
+    the command-aware observer's (compensation, extraction, command-aware Q) with the velocity aid and its
+    stiffness; then every model stiffness x ``stiffness_scale`` (a diagnostic)."""
+    base = tuple(VARIANTS[variant - 1][1]) if variant is not None else \
+        (_compensate, _extract, _command_aware) + ((_velocity_aided,) if velocity_aided else ()) + \
+        ((_velocity_stiffness_as(velocity_stiffness),) if velocity_stiffness != "model" else ())
+    return base + ((_stiffness_scale(stiffness_scale),) if stiffness_scale is not None else ())
+
+
 #: (label, the changes applied on top of the scenario, cumulative)
 VARIANTS = [
     ("paper law", ()),
@@ -332,10 +343,7 @@ def main(argv=None) -> int:
             ap.error("--velocity-stiffness needs --velocity-aided")
         if a.variant is not None and a.velocity_aided:
             ap.error("--variant and --velocity-aided exclude each other")
-        base = tuple(VARIANTS[a.variant - 1][1]) if a.variant is not None else \
-            (_compensate, _extract, _command_aware) + ((_velocity_aided,) if a.velocity_aided else ()) + \
-            ((_velocity_stiffness_as(a.velocity_stiffness),) if a.velocity_stiffness != "model" else ())
-        mods = base + ((_stiffness_scale(a.stiffness_scale),) if a.stiffness_scale is not None else ())
+        mods = steps_mods(a.variant, a.velocity_aided, a.velocity_stiffness, a.stiffness_scale)
         scenes = tuple(a.scene) if a.scene else ("paper_4_2_static", "paper_4_2_moving")
         text = FS.markdown(FS.run_steps(scenes=scenes, seeds=a.seeds, mods=mods, progress=sys.stderr),
                            per_step=a.per_step, sensing=a.sensing or "paper_4_1" in scenes)

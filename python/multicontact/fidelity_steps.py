@@ -282,17 +282,14 @@ def markdown(res: dict, per_step: bool = False, sensing: bool = False) -> str:
 # The README's two step tables (section "Fidelity": 4.2 and 4.1 step by step), as the README prints them:
 #   python -m multicontact.fidelity_steps   (about 50 s on 2 quiet cores, 1.5 min on one)
 
-#: 4.2: (label of the first row, of the others, the variant's mods as `multicontact fidelity --steps` builds them)
-def _readme_variants_42():
-    from multicontact import fidelity as F
-    base = (F._compensate, F._extract, F._command_aware)
-    va = base + (F._velocity_aided,)
-    return [("command-aware observer", "command-aware observer", base),
-            ("+ velocity-aided observer", "+ velocity-aided observer", va),
-            ("... + estimated stiffness in the velocity aid (`--velocity-stiffness estimated`)",
-             "... + estimated stiffness in the velocity aid", va + (F._velocity_stiffness_as("estimated"),)),
-            ("... with k_s x 0.9 (`--stiffness-scale 0.9`, a diagnostic)", "... with k_s x 0.9",
-             va + (F._stiffness_scale(0.9),))]
+#: 4.2: (label of the first row, of the others, the options of `multicontact fidelity --steps` as fidelity.steps_mods')
+README_VARIANTS_42 = (
+    ("command-aware observer", "command-aware observer", {}),
+    ("+ velocity-aided observer", "+ velocity-aided observer", {"velocity_aided": True}),
+    ("... + estimated stiffness in the velocity aid (`--velocity-stiffness estimated`)",
+     "... + estimated stiffness in the velocity aid", {"velocity_aided": True, "velocity_stiffness": "estimated"}),
+    ("... with k_s x 0.9 (`--stiffness-scale 0.9`, a diagnostic)", "... with k_s x 0.9",
+     {"velocity_aided": True, "stiffness_scale": 0.9}))
 
 
 #: 4.1: the rows of the fidelity table (1-based) and their labels
@@ -322,9 +319,9 @@ def _readme_job(job):
     from multicontact import fidelity as F
     kind, i, seeds = job
     if kind == "4.2":
-        res = run_steps(seeds=seeds, mods=_readme_variants_42()[i][2])
+        res = run_steps(seeds=seeds, mods=F.steps_mods(**README_VARIANTS_42[i][2]))
     else:
-        res = run_steps(scenes=("paper_4_1",), seeds=seeds, mods=tuple(F.VARIANTS[README_VARIANTS_41[i][0] - 1][1]))
+        res = run_steps(scenes=("paper_4_1",), seeds=seeds, mods=F.steps_mods(README_VARIANTS_41[i][0]))
     return {scene: r["summary"] for scene, r in res.items()}
 
 
@@ -334,13 +331,13 @@ def readme_tables(workers: int | None = None) -> tuple[list[str], list[str]]:
     import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
-    jobs = [("4.2", i, seeds) for i in range(len(_readme_variants_42())) for seeds in README_SEEDS]
+    jobs = [("4.2", i, seeds) for i in range(len(README_VARIANTS_42)) for seeds in README_SEEDS]
     jobs += [("4.1", i, seeds) for i in range(len(README_VARIANTS_41)) for seeds in README_SEEDS]
     # spawned, not forked: the caller may have threads (a test process with Dask or EGL before it)
     with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, mp_context=multiprocessing.get_context("spawn")) as ex:
         out = dict(zip(jobs, ex.map(_readme_job, jobs)))
     rows42, rows41 = [], []
-    for i, (first, label, _) in enumerate(_readme_variants_42()):
+    for i, (first, label, _) in enumerate(README_VARIANTS_42):
         for k, seeds in enumerate(README_SEEDS):
             for scene, s in out[("4.2", i, seeds)].items():
                 if s["causes"]["coupling"]:  # the README leaves the column out: it cannot happen in these scenes

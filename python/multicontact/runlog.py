@@ -122,6 +122,8 @@ LOG_KEYS = (
 
 #: the keys every complete log from Experiment.run has (the rest are annotate's)
 RUN_KEYS = tuple(k for k, _, _, doc in LOG_KEYS if not doc.startswith("meta:"))
+#: the keys a log must hold to be a run's at all (every build wrote them; a reader of more says which is missing)
+CORE_KEYS = ("t", "q", "qd", "tau", "f_desired", "f_measured", "f_true", "contact_names")
 META_KEYS = tuple(k for k, _, _, doc in LOG_KEYS if doc.startswith("meta:"))
 
 #: unit of a task row's value by task type

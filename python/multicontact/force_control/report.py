@@ -217,12 +217,12 @@ def run_tradeoff(path, settling_time: float = 0.23, ks: float = 6000.0, h: float
     ``scene`` the scene's scan (tradeoff.scene_scan) beside it."""
     from .tradeoff import SCENE_QP_SCAN, plot_tradeoff, scene_scan, tradeoff_scan
     out = sys.stdout if out is None else out
-    Path(path).resolve().parent.mkdir(parents=True, exist_ok=True)  # an unwritable place fails before the runs
     if noise <= 0.0:
         raise ValueError("--tradeoff needs --noise > 0 (the ripple is the noise passed on)")
     if scene is not None:  # a bad scenario is reported before the plant's scan runs
         from multicontact.attribution import load_scenario_dict
         load_scenario_dict(scene)
+    Path(path).resolve().parent.mkdir(parents=True, exist_ok=True)  # an unwritable place fails before the runs too
     d = design_aob(settling_time, ks, h)
     rows = tradeoff_scan(d, R=noise, q_f=q_f, runs=min(runs, 100), seed=seed)
     print(f"q_p scan, R = {noise} N^2, q_f = {q_f}: measured = discrete plant, on-line R (settling of the "
