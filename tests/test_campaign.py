@@ -219,7 +219,7 @@ def test_random_sampling_is_seeded_in_range_and_not_stratified(tmp_path):
     assert len(a.runs()) == 400  # times one seed
 
 
-def test_runner_on_an_existing_scheduler(tmp_path):
+def test_runner_on_an_existing_scheduler(tmp_path, monkeypatch):
     """--scheduler ADDRESS: the runs go to that cluster (not a new LocalCluster), with the same rows as in
     this process; an address nobody listens on is a CampaignError naming --scheduler."""
     distributed = pytest.importorskip("distributed")
@@ -233,5 +233,7 @@ def test_runner_on_an_existing_scheduler(tmp_path):
     assert res["new"] == 4
     for x, y in zip(sorted(ref["rows"], key=lambda r: r["run_id"]), sorted(res["rows"], key=lambda r: r["run_id"])):
         _same(x, y)
+    import multicontact.campaign as C
+    monkeypatch.setattr(C, "CONNECT_TIMEOUT", 1.0)  # (10 s by default)
     with pytest.raises(CampaignError, match="--scheduler.*cannot connect"):
         run_campaign(camp, tmp_path / "x", scheduler="tcp://127.0.0.1:9", progress=False, report=False, fmt="csv")

@@ -712,6 +712,10 @@ class Progress:
             sys.stderr.flush()
 
 
+#: seconds to wait for an existing Dask scheduler (--scheduler) before the one-line error
+CONNECT_TIMEOUT = 10.0
+
+
 def _scheduler_client(scheduler, workers):
     """(client, cluster or None): an existing scheduler, or a LocalCluster of ``workers``
     single-threaded processes on this machine."""
@@ -725,7 +729,7 @@ def _scheduler_client(scheduler, workers):
     logging.getLogger("distributed").setLevel(logging.ERROR)
     if scheduler:
         try:
-            return Client(scheduler, timeout=10), None
+            return Client(scheduler, timeout=CONNECT_TIMEOUT), None
         except (OSError, TimeoutError, ValueError) as e:
             raise CampaignError("-", "--scheduler", f"cannot connect to the Dask scheduler {scheduler!r}: {e}") from None
     cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=None,
