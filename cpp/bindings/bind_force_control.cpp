@@ -227,9 +227,9 @@ void bind_force_control(nb::module_& m) {
                    "k_v of the velocity measurement v = f_dot / k_v [N/m]")
       .def_prop_ro("nominal_stiffness", &Aob::nominalStiffness,
                    "the nominal k_s (constructor / set_model_stiffness): the stiffness estimate's fallback")
-      .def_prop_ro("stiffness_residual", [](const Aob& a) { return a.stiffnessEstimator().residual(); },
+      .def_prop_ro("stiffness_residual", [](const Aob& a) { return a.stiffnessEstimator().nis; },
                    "mean normalised residual of the stiffness regression (1: the data fit the spring)")
-      .def_prop_ro("stiffness_updates", [](const Aob& a) { return a.stiffnessEstimator().updates(); },
+      .def_prop_ro("stiffness_updates", [](const Aob& a) { return a.stiffnessEstimator().updates; },
                    "regression updates of the stiffness estimate since the last reset (moving contact)")
       .def_prop_ro(
           "counts",

@@ -205,9 +205,8 @@ AobModel::AobModel(const AobParams& params) : p(params) {
   Q.diagonal() = p.Q;
   if (!has_delay) Q(2, 2) = 0.0;
   design.ks = p.ks;
-  StiffnessEstimator est;  // validates the estimator's parameters and resolves its NaN bounds
-  est.configure(p.stiffness, p.h, p.ks);
-  p.stiffness = est.params();
+  est = StiffnessEstimatorModel(p.stiffness, p.h, p.ks);  // validates its parameters, resolves its NaN bounds
+  p.stiffness = est.p;
 }
 
 namespace {
@@ -319,7 +318,6 @@ void flushPending(const AobModel& m, AobData& d, bool genuine) {
 // --- the data and the cycle -------------------------------------------------------------------
 
 AobData::AobData(const AobModel& model) : design(model.design), Q(model.Q) {
-  est.configure(model.p.stiffness, model.p.h, model.p.ks);
   buf.assign(static_cast<std::size_t>(model.p.window), 0.0);
   aobReset(model, *this, 0.0);
 }
@@ -337,7 +335,7 @@ void aobReset(const AobModel& m, AobData& d, double f_measured) {
   d.head = d.count = d.since_recompute = 0;
   d.sumsq = d.y1 = d.y2 = d.mean = d.m2 = 0.0;
   d.n_hist = 0;
-  d.est.reset(d.x(0), d.design.ks);
+  stiffnessReset(m.est, d.est, d.x(0), d.design.ks);
   d.k_v = m.p.ks;
   d.R = std::max(m.p.R_init, m.p.R_floor);
   d.status = ForceStatus::Ok;
@@ -486,25 +484,27 @@ ForceStatus aobUpdate(const AobModel& m, AobData& d, double y, double f_desired,
       r_known = d.count >= static_cast<std::size_t>(kAobGateWarmup);
       if (r_known) R_est = std::max(d.R, windowVariance(m, d));
     }
-    const bool updated = d.est.update(y, correct && d.faults == kSensorPlausible && r_known, v_normal, R_est, d.x(0));
-    const double k = d.est.estimate(), dk = std::abs(k - d.design.ks);
+    const bool updated =
+        stiffnessUpdate(m.est, d.est, y, correct && d.faults == kSensorPlausible && r_known, v_normal, R_est, d.x(0));
+    const double k = stiffnessEstimate(m.est, d.est), dk = std::abs(k - d.design.ks);
     // the velocity measurement's k_v (sec. 13): only from a fresh, trusted and confident estimate,
     // low-passed (one step's data do not swing it) and bounded around the nominal model
-    if (m.p.velocity_stiffness && updated && d.est.trusted() &&
-        d.est.stddev() <= m.p.velocity_stiffness_confidence * k) {
+    if (m.p.velocity_stiffness && updated && d.est.trusted &&
+        stiffnessStddev(d.est) <= m.p.velocity_stiffness_confidence * k) {
       const double lo = m.p.velocity_stiffness_range(0) * m.p.ks, hi = m.p.velocity_stiffness_range(1) * m.p.ks;
       d.k_v += m.k_v_alpha * (std::min(std::max(k, lo), hi) - d.k_v);
     }
     if (!m.p.stiffness.enabled) {
       // no re-design: the design keeps the nominal model
-    } else if (!d.est.trusted()) {
+    } else if (!d.est.trusted) {
       if (d.design.ks != m.p.ks) {
         const double s = d.design.ks / m.p.ks;
         rescale(d.design, m, m.p.ks);
         r *= s;
         ++d.counts.fallbacks;
       }
-    } else if (dk > m.p.stiffness.redesign_fraction * d.design.ks && dk > m.p.stiffness.significance * d.est.stddev()) {
+    } else if (dk > m.p.stiffness.redesign_fraction * d.design.ks &&
+               dk > m.p.stiffness.significance * stiffnessStddev(d.est)) {
       const double s = d.design.ks / k;
       rescale(d.design, m, k);
       r *= s;  // r = Lc f_desired with the new Lc
@@ -580,12 +580,12 @@ void Aob::setModelStiffness(double ks) {
 }
 
 double Aob::stiffnessEstimate() const {
-  return model_.p.stiffness.enabled || model_.p.velocity_stiffness ? data_.est.estimate()
+  return model_.p.stiffness.enabled || model_.p.velocity_stiffness ? multicontact::stiffnessEstimate(model_.est, data_.est)
                                                                    : std::numeric_limits<double>::quiet_NaN();
 }
 
 double Aob::stiffnessStddev() const {
-  return model_.p.stiffness.enabled || model_.p.velocity_stiffness ? data_.est.stddev()
+  return model_.p.stiffness.enabled || model_.p.velocity_stiffness ? multicontact::stiffnessStddev(data_.est)
                                                                    : std::numeric_limits<double>::quiet_NaN();
 }
 

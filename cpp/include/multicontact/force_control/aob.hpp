@@ -28,7 +28,7 @@
 // that was really applied (anti-windup after the controller's torque limits).
 //
 // Optional (params.stiffness.enabled): the contact stiffness is estimated on line from the
-// readings and v_normal (StiffnessEstimator) and the AOB re-designs itself for it, keeping
+// readings and v_normal (stiffness_estimator.hpp) and the AOB re-designs itself for it, keeping
 // its closed-loop poles (aob.md section 10); while the data do not fit the spring it falls
 // back to its nominal model (the constructor's or setModelStiffness's k_s).
 #pragma once
@@ -192,6 +192,7 @@ struct AobModel {
   Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();  ///< diag(p.Q), the delay slot zero without the delay state
   double edge_decay = 1.0;  ///< exp(-h / edge_time), the command-aware q_p's decay per cycle
   double k_v_alpha = 0.0;   ///< 1 - exp(-h / velocity_stiffness_time), k_v's low-pass
+  StiffnessEstimatorModel est;  ///< the on-line stiffness estimate's (configured from p.stiffness at the nominal p.ks)
 };
 
 /// The AOB's per-cycle state (the Data): the observer, the design in use (the model's, or
@@ -218,7 +219,7 @@ struct AobData {
   double sumsq = 0.0, y1 = 0.0, y2 = 0.0;
   double mean = 0.0, m2 = 0.0;  // variance_from_readings: running mean and M2 of the readings
   int n_hist = 0;               // readings in y1, y2 (0..2)
-  StiffnessEstimator est;
+  StiffnessEstimatorData est;  ///< the on-line stiffness estimate
   // plausibility (aob.md sec. 8)
   std::uint32_t faults = kSensorPlausible;
   bool limited = false;
@@ -293,7 +294,7 @@ class Aob : public ForceController {
   double stiffnessStddev() const;
   /// k_v of the velocity measurement v = f_dot / k_v [N/m] (the design's k_s unless velocity_stiffness).
   double velocityStiffness() const { return model_.p.velocity_stiffness ? data_.k_v : data_.design.ks; }
-  const StiffnessEstimator& stiffnessEstimator() const { return data_.est; }
+  const StiffnessEstimatorData& stiffnessEstimator() const { return data_.est; }
   const AobCounts& counts() const { return data_.counts; }
   bool recovering() const { return data_.recovering; }  ///< the command's change is being bounded
   int dim() const { return model_.has_delay ? 4 : 3; }  ///< observer state dimension

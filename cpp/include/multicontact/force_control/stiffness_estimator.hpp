@@ -51,44 +51,44 @@ struct StiffnessEstimatorParams {
 /// Prior standard deviation of the offset b [N] (re-learnt after a break of the displacement).
 constexpr double kPriorOffsetSd = 100.0;
 
-class StiffnessEstimator {
- public:
-  /// Validates p (std::invalid_argument naming the field) and resolves the NaN bounds
-  /// from ks0, the design's model stiffness; the estimator starts at ks0.
-  void configure(const StiffnessEstimatorParams& p, double h, double ks0);
-  /// Prior k = k0 (clamped to the bounds, standard deviation k0), displacement 0, b = f
-  /// (standard deviation kPriorOffsetSd).
-  void reset(double f, double k0);
-  /// One cycle: y the reading (used only when y_used: the observer accepted it), v the
-  /// normal velocity [m/s], R the noise variance in use [N^2], f_hat the observer's force
-  /// (loaded: f_hat >= f_min). Returns true when theta was updated. A non-finite v breaks the
-  /// displacement: b is re-learnt (its prior again).
-  bool update(double y, bool y_used, double v, double R, double f_hat);
-  /// The data fit the spring model: false from a mean normalised residual above consistency
-  /// until it is back below consistency / 2.
-  bool trusted() const { return trusted_; }
-  /// Mean normalised residual e^2 / S of the used readings (1 for a valid model).
-  double residual() const { return nis_; }
-
-  double estimate() const;  ///< k [N/m], within [k_min, k_max]
-  /// Standard deviation of the estimate, sqrt(P_kk) [N/m].
-  double stddev() const;
-  double offset() const { return theta_(1); }    ///< b [N]
-  double displacement() const { return s_; }     ///< s = int v dt since the reset [m]
-  long updates() const { return updates_; }      ///< regression updates since the reset
-  const StiffnessEstimatorParams& params() const { return p_; }
-
- private:
-  StiffnessEstimatorParams p_;
-  double lambda_ = 1.0;   // forgetting factor per excited cycle
-  Eigen::Vector2d theta_ = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d P_ = Eigen::Matrix2d::Zero();
-  double P0_k_ = 1.0;     // prior (and largest) P_kk
-  double s_ = 0.0, v_prev_ = 0.0, h_ = 0.002;
-  bool have_v_ = false;
-  long updates_ = 0;
-  double nis_ = 1.0;      // mean normalised residual (forgetting lambda_)
-  bool trusted_ = true;
+/// The estimator's constant description (Pinocchio's Model / Data split, as AobModel's part): its
+/// parameters, validated, the NaN bounds resolved from the design's model stiffness ks0, the period and
+/// the forgetting factor per excited cycle.
+struct StiffnessEstimatorModel {
+  StiffnessEstimatorModel() = default;
+  /// Validates p (std::invalid_argument naming the field) and resolves the NaN bounds from ks0.
+  StiffnessEstimatorModel(const StiffnessEstimatorParams& p, double h, double ks0);
+  StiffnessEstimatorParams p;
+  double h = 0.002;
+  double lambda = 1.0;  ///< exp(-h / time_constant)
 };
+
+/// Its per-cycle state (AobData's part): the regression theta = [k, b] and its covariance, the
+/// displacement s since the reset, the consistency test.
+struct StiffnessEstimatorData {
+  Eigen::Vector2d theta = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d P = Eigen::Matrix2d::Zero();
+  double P0_k = 1.0;  ///< the prior (and largest) P_kk
+  double s = 0.0, v_prev = 0.0;
+  bool have_v = false;
+  long updates = 0;    ///< regression updates since the reset
+  double nis = 1.0;    ///< mean normalised residual e^2 / S of the used readings (1 for a valid model)
+  /// The data fit the spring model: false from a mean normalised residual above consistency until it is
+  /// back below consistency / 2.
+  bool trusted = true;
+};
+
+/// Prior k = k0 (clamped to the bounds, standard deviation k0), displacement 0, b = f (standard deviation
+/// kPriorOffsetSd).
+void stiffnessReset(const StiffnessEstimatorModel& model, StiffnessEstimatorData& data, double f, double k0);
+/// One cycle: y the reading (used only when y_used: the observer accepted it), v the normal velocity [m/s], R
+/// the noise variance in use [N^2], f_hat the observer's force (loaded: f_hat >= f_min). Returns true when theta
+/// was updated. A non-finite v breaks the displacement: b is re-learnt (its prior again).
+bool stiffnessUpdate(const StiffnessEstimatorModel& model, StiffnessEstimatorData& data, double y, bool y_used,
+                     double v, double R, double f_hat);
+/// k [N/m], within [k_min, k_max].
+double stiffnessEstimate(const StiffnessEstimatorModel& model, const StiffnessEstimatorData& data);
+/// Standard deviation of the estimate, sqrt(P_kk) [N/m].
+double stiffnessStddev(const StiffnessEstimatorData& data);
 
 }  // namespace multicontact
