@@ -17,7 +17,7 @@
 // watched; beyond `consistency` the estimate is not trusted (the AOB falls back to its
 // nominal model) until the residual is back under half of it (the regression runs on, with
 // its forgetting, so it re-converges once the data fit again).
-// Fixed-size state: update() allocates nothing and never throws.
+// Fixed-size state: stiffnessUpdate() allocates nothing and never throws.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,7 +26,7 @@
 namespace multicontact {
 
 struct StiffnessEstimatorParams {
-  bool enabled = false;  ///< the AOB estimates k_s and re-designs itself (Aob::update)
+  bool enabled = false;  ///< the AOB estimates k_s and re-designs itself (aobUpdate)
   /// Bounds of the estimate [N/m], 0 < k_min < k_max; NaN: a fifth / five times the
   /// design's model stiffness (around the range 0.25x-4x the re-design is tested over: a
   /// bound is a limit on how far a wrong estimate can move the gains).
@@ -34,7 +34,7 @@ struct StiffnessEstimatorParams {
   double k_max = std::numeric_limits<double>::quiet_NaN();
   double time_constant = 0.2;  ///< forgetting time constant while moving [s], >= 10 h
   double v_min = 5e-4;         ///< excitation gate on |v_normal| [m/s], > 0
-  /// The AOB re-designs (Aob::setModelStiffness) when the estimate differs from the model
+  /// The AOB re-designs (the re-scaling of Aob::setModelStiffness) when the estimate differs from the model
   /// by more than this fraction of it and by more than `significance` standard deviations
   /// of the estimate; in (0, 1).
   double redesign_fraction = 0.1;
