@@ -12,7 +12,8 @@
 // floating humanoid, panda, ur5, g1, talos, chain, tree, chain48, ...; "=humanoid": that group
 // alone, not "floating humanoid"), nominal only, or
 // the group followed by " rank" for its rank variants too;
-// a third argument "profile" leaves the dense comparator's timing loop out).
+// a later argument "profile" leaves the dense comparator's timing loop out, "offset=D" moves the
+// nearly degenerate copies D m away instead of 1 um: a scan of how near a degeneracy is).
 // Prints per set-up median and p99 per cycle, ratios full / floor, full / dense (medians),
 // p99 / median and, for rank-deficient variants, the cost relative to the nominal set-up
 // ((full / floor) / (full / floor of the nominal set-up)), and the tail: the share of the cycles
@@ -242,7 +243,18 @@ bool wanted(const std::string& filter, const std::string& group) {
 int main(int argc, char** argv) {
   const int rounds = argc > 1 ? std::atoi(argv[1]) : 40;
   const std::string filter = argc > 2 ? argv[2] : "all";
-  with_dense = !(argc > 3 && std::string(argv[3]) == "profile");
+  double offset = 1e-6;  // the nearly degenerate variants' copies
+  for (int a = 3; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "profile") {
+      with_dense = false;
+    } else if (arg.rfind("offset=", 0) == 0 && std::atof(arg.c_str() + 7) > 0.0) {
+      offset = std::atof(arg.c_str() + 7);
+    } else {
+      std::fprintf(stderr, "bench_cycle: unknown argument '%s' (profile, offset=METRES > 0)\n", arg.c_str());
+      return 2;
+    }
+  }
   std::vector<Result> results;
   // a robot set-up, then (rank) its variants with one degenerate row and with half its rows degenerate
   auto robot = [&](const std::string& group, auto make) {
@@ -258,7 +270,7 @@ int main(int argc, char** argv) {
     }
     {  // half the rows nearly degenerate: copies 1 um away (the eigen-solver, not the merge)
       auto d = make();
-      mcbench::addDuplicateRows(d, s.ctrl->contactRows(), 1e-6);
+      mcbench::addDuplicateRows(d, s.ctrl->contactRows(), offset);
       results.push_back(run(d, rounds, nominal.full.median / nominal.floor.median));
     }
   };

@@ -4,7 +4,8 @@
 // SelfAdjointEigenSolver of the same scaled matrix C (the code before issue 13) in the same
 // run, and against one full update of the set-up (the share of the cycle); the share of the
 // states where each of the two inverses is regularized (a degenerate row: the eigen path).
-//   cmake --build build/bench --target bench_inverse && build/bench/bench_inverse [rounds] [filter]
+//   cmake --build build/bench --target bench_inverse && build/bench/bench_inverse [rounds] [filter] [offset=D]
+// (offset=D: the nearly degenerate copies D m away instead of 1 um)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -113,6 +114,15 @@ void run(const std::string& name, mcbench::Setup& s, int rounds) {
 int main(int argc, char** argv) {
   const int rounds = argc > 1 ? std::atoi(argv[1]) : 20;
   const std::string filter = argc > 2 ? argv[2] : "";
+  double near = 1e-6;  // the nearly degenerate copies' offset
+  if (argc > 3) {
+    const std::string arg = argv[3];
+    if (arg.rfind("offset=", 0) != 0 || !(std::atof(arg.c_str() + 7) > 0.0)) {
+      std::fprintf(stderr, "bench_inverse: unknown argument '%s' (offset=METRES > 0)\n", arg.c_str());
+      return 2;
+    }
+    near = std::atof(arg.c_str() + 7);
+  }
   const std::string models = MULTICONTACT_MODELS_DIR;
   auto one = [&](const std::string& name, auto make, int rows, double offset) {
     if (name.find(filter) == std::string::npos) return;
@@ -125,7 +135,7 @@ int main(int argc, char** argv) {
   one("humanoid31, nominal", [&] { return mcbench::humanoid(models); }, 0, 0.0);
   one("UR5, nominal", [&] { return mcbench::ur5(); }, 0, 0.0);
   one("tree6, nominal", [&] { return mcbench::generated("tree", 6); }, 0, 0.0);
-  for (const double offset : {1e-6, 0.0}) {
+  for (const double offset : {near, 0.0}) {
     const std::string kind = offset > 0 ? ", half nearly degenerate" : ", half degenerate";
     one("PUMA560" + kind, [&] { return mcbench::puma(models); }, -1, offset);
     one("humanoid31" + kind, [&] { return mcbench::humanoid(models); }, -1, offset);

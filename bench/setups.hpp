@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <string>
@@ -78,7 +79,12 @@ inline void addDuplicateRows(Setup& s, int rows, double offset = 0.0) {
   s.f_measured = VectorXd::Constant(m, 5.0);
   s.f_desired = VectorXd::Constant(m, 10.0);
   s.name += ", " + std::to_string(rows) + (offset > 0 ? " nearly" : "") + " degenerate row" + (rows == 1 ? "" : "s");
-  if (offset > 0) s.name += " (copies " + std::to_string(static_cast<int>(std::lround(offset * 1e6))) + " um away)";
+  if (offset > 0) {
+    char away[32];
+    if (offset < 1e-3) std::snprintf(away, sizeof away, "%g um", offset * 1e6);
+    else std::snprintf(away, sizeof away, "%g mm", offset * 1e3);
+    s.name += std::string(" (copies ") + away + " away)";
+  }
 }
 
 /// A generated chain ("chain") or tree ("tree") of n DOF: point contacts (normals x, y, z) at

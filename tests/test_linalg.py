@@ -42,6 +42,6 @@ def test_damped_inverse_equals_full_decomposition(test_binary):
     print(r.stdout)
     assert r.returncode == 0 and "OK: damped inverse equals the full eigen-decomposition's" in r.stdout, r.stdout
     families = [l for l in r.stdout.splitlines() if " cases: " in l]
-    assert len(families) == 8 and all(" 144 cases" in l for l in families)
+    assert len(families) == 9 and all(" 144 cases" in l for l in families)
     assert "continuity through the merge" in r.stdout
     assert "every path (16 matrices, 3 times): 0 heap allocations" in r.stdout

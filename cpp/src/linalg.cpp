@@ -467,7 +467,7 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
       for (int i = 0; i < M; ++i) W[i + c * M] = C[i + j * M];
       ++c;
     }
-  double lambda = 0.0, sigma = 0.0;
+  double lambda = 0.0, sigma = 0.0, res_prev = 0.0;
   for (int it = 0;; ++it) {
     // Q = orth(W) by Cholesky QR (W^T W = L L^T, Q = W L^-T): the columns are far from dependent
     transposedProduct<M>(K, W, W, kl, kl);
@@ -505,8 +505,23 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
     lambda = 1.0 / trace_kinv;                  // <= the smallest kept eigenvalue
     sigma = std::max(trace_c - trace_k, 0.0);   // about the sum of the others
     if (!(lambda >= t) || !(sigma < t)) return -1;
-    if (spanAccurate(std::sqrt(res), lambda, sigma, t, trace_c)) break;
+    res = std::sqrt(res);
+    if (spanAccurate(res, lambda, sigma, t, trace_c)) break;
     if (it == 3) return -1;
+    // A spectrum that splits near t converges slowly, fails after the fourth step and the eigen
+    // path runs after it (the PUMA560's contacts copied 1 cm away: the failed steps cost about
+    // as much as the eigen path). Leave as soon as the residual, shrinking at its last observed
+    // rate (the fast components decay first, so later steps shrink it less), would still be 10x
+    // above the accuracy bound after the steps left. A wrong guess costs only time: the eigen
+    // path's result meets the same bound (bench_inverse, the arms' copies 1 um to 10 cm away:
+    // this path accepted the same matrices with the exit as without it).
+    if (it > 0) {
+      const double rate = res / res_prev;
+      double reach = res;
+      for (int k = it; k < 3; ++k) reach *= rate;
+      if (!(rate < 1.0) || !spanAccurate(0.1 * reach, lambda, sigma, t, trace_c)) return -1;
+    }
+    res_prev = res;
   }
   for (int j = 0; j < kl; ++j)  // L^-1 into K (X is needed below)
     for (int i = j; i < kl; ++i) K[i + j * M] = X[i + j * M];

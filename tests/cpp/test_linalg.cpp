@@ -121,7 +121,7 @@ int main() {
     double worst[4] = {0, 0, 0, 0};
   };
   Family fam[] = {{"clusters", 0}, {"duplicated rows", 0}, {"straddling t", 0}, {"few large", 0}, {"few small", 0},
-                  {"small cluster", 0}, {"identical rows", 0}, {"independent blocks", 0}};
+                  {"small cluster", 0}, {"identical rows", 0}, {"independent blocks", 0}, {"split near t", 0}};
   for (int m = 1; m <= 48; ++m) {
     for (int rep = 0; rep < 3; ++rep) {
       VectorXd e(m);
@@ -197,6 +197,12 @@ int main() {
         for (int i = 0; i < m; ++i) D(i, j) = Bd(perm[i], perm[j]);
       check(D, t, fam[7].name, fam[7].worst);
       ++fam[7].cases;
+      // (8) a split near t: half the eigenvalues in [t / 100, t / 2], the rest in [2 t, 100 t]
+      // (contacts copied a few mm away): the subspace paths converge slowly or not at all, and
+      // the 3-8-row one leaves early when its residual cannot reach the bound
+      for (int i = 0; i < m; ++i) e(i) = t * (i % 2 ? std::pow(10.0, -2.0 + 1.7 * u(gen)) : std::pow(10.0, 0.3 + 1.7 * u(gen)));
+      check(fromSpectrum(e), t, fam[8].name, fam[8].worst);
+      ++fam[8].cases;
     }
   }
   // nearly parallel kept rows (an ill-conditioned kept block, its pivots still >= t) beside five
