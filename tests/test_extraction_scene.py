@@ -71,3 +71,41 @@ def test_the_key_is_checked():
     d["sensors"]["wrist"]["contact_forces"] = "split"
     with pytest.raises(ScenarioError, match="contact_forces"):
         parse_scenario(d, sc0.path)
+
+
+def test_the_moment_noise_is_the_force_noise_on_a_0_1_m_lever_unless_given(monkeypatch):
+    from multicontact.simulation import sensing
+    sc0 = load_scenario("paper_4_2_moving")
+    d = tomllib.loads(open(sc0.path).read())
+    d["sensors"]["wrist"]["contact_forces"] = "extraction"
+    sc = parse_scenario(d, sc0.path)
+    spec = sc.sensors["wrist"]
+    assert spec.torque_noise_variance is None and spec.noise_variance == pytest.approx(0.6)
+    n = 200_000
+    tn = sensing.extraction_moment_noise(spec, sc.seed, 0, n)
+    assert tn.shape == (n, 3)
+    np.testing.assert_allclose(tn.std(axis=0), np.sqrt(0.6) * 0.1, rtol=0.01)  # sqrt(0.6 N^2) on 0.1 m
+    given = copy.copy(spec)
+    given.torque_noise_variance = 0.02
+    np.testing.assert_allclose(sensing.extraction_moment_noise(given, sc.seed, 0, n).std(axis=0), np.sqrt(0.02),
+                               rtol=0.01)
+    given.torque_noise_variance = 0.0
+    assert sensing.extraction_moment_noise(given, sc.seed, 0, n) is None
+    assert sensing.extraction_moment_noise(spec, sc.seed, 0, n, noise=False) is None
+    # its own generator: the same draws for the same seed and sensor, others for another sensor
+    np.testing.assert_array_equal(sensing.extraction_moment_noise(spec, sc.seed, 0, 10), tn[:10])
+    assert not np.allclose(sensing.extraction_moment_noise(spec, sc.seed, 1, 10), tn[:10])
+    # and the scene's sensing draws it for its extracting sensor, with the scenario's seed
+    calls = []
+    real = sensing.extraction_moment_noise
+
+    def spy(*args, **kw):
+        out = real(*args, **kw)
+        calls.append((args, out))
+        return out
+
+    monkeypatch.setattr(sensing, "extraction_moment_noise", spy)
+    run_scenario(sc, duration=0.02)
+    assert len(calls) == 1
+    (s, seed, index, steps, noise), out = calls[0]
+    assert s is spec and seed == sc.seed and noise and out.shape == (steps, 3)

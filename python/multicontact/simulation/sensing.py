@@ -54,6 +54,19 @@ _sim = _core.simulation
 TORQUE_NOISE_LEVER = 0.1
 
 
+def extraction_moment_noise(spec, seed: int, index: int, n_steps: int, noise: bool = True):
+    """The moment noise of an extracting force/torque sensor, ``n_steps`` x 3 [N m], or None:
+    Gaussian with the sensor's ``torque_noise_variance``, or its force noise on a
+    :data:`TORQUE_NOISE_LEVER` lever (``noise_variance`` x 0.1^2) when that is not given. From a
+    generator of its own, (seed, 7919, sensor index), so that the force noise and the roughness
+    draws stay the numbers they always were."""
+    var = spec.torque_noise_variance
+    var = spec.noise_variance * TORQUE_NOISE_LEVER ** 2 if var is None else var
+    if not (noise and var > 0):
+        return None
+    return np.random.default_rng([int(seed), 7919, int(index)]).normal(0.0, np.sqrt(var), size=(int(n_steps), 3))
+
+
 class Sensing:
     """Sensors, contact geometry and ground truth of a scene for the scenario's contacts,
     for ``n_steps`` servo cycles of length ``h`` (noise drawn up front with ``rng``).
@@ -93,13 +106,8 @@ class Sensing:
                     extraction.append((i, s, sid))
             else:
                 spec.add_load_cell(scene.objects[s.object].joints, nz)
-        # extraction sensors: the moment noise from a generator of its own (seed, sensor index), so
-        # that the force noise and the roughness draws stay the numbers they always were
-        for i, s, sid in extraction:
-            var = s.spec.torque_noise_variance
-            var = s.spec.noise_variance * TORQUE_NOISE_LEVER ** 2 if var is None else var
-            trng = np.random.default_rng([int(sc.seed), 7919, i])
-            tn = trng.normal(0.0, np.sqrt(var), size=(N, 3)) if noise and var > 0 else None
+        for i, s, sid in extraction:  # their moment noise
+            tn = extraction_moment_noise(s.spec, sc.seed, i, N, noise)
             tadr = int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, f"{s.name}__torque")])
             spec.set_extraction(i, tadr, int(m.site_bodyid[sid]), tn)
         gid = lambda n: int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n))
