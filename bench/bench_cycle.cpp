@@ -17,7 +17,8 @@
 // Prints per set-up median and p99 per cycle, ratios full / floor, full / dense (medians),
 // p99 / median and, for rank-deficient variants, the cost relative to the nominal set-up
 // ((full / floor) / (full / floor of the nominal set-up)), and the tail: the share of the cycles
-// above twice the median (full and floor) and how many states they fall on; checks that
+// above twice the median (full and floor) and how many states they fall on; how many states
+// reach the torque limits (the limit path, torque_limits.hpp) and how many of those are clipped; checks that
 // the full and dense torques agree to 1e-10 and prints a digest of the full torques' bits (two
 // builds that compute the same results print the same digests); fits the scaling exponent over each series.
 #include <pinocchio/algorithm/crba.hpp>
@@ -84,6 +85,7 @@ struct Result {
   double torque_diff = 0.0;
   std::uint64_t digest = 0;  // FNV-1a of the full torques' bits over the states (equal builds, equal digest)
   std::uint32_t status = 0;  // status bits seen over the timed cycles
+  int limited = 0, clipped = 0;  // states whose last timed cycle reached the torque limits / clipped
 };
 
 volatile double sink = 0.0;
@@ -161,7 +163,13 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
     c.update(s.q[n - 1], s.v[n - 1], s.f_measured, s.f_desired);
     for (size_t i = 0; i < n; ++i, ++k) {  // the full cycle
       mcbench::measure(s, k);
-      full_t.push_back(timed([&] { r.status |= c.update(s.q[i], s.v[i], s.f_measured, s.f_desired); }));
+      std::uint32_t st = 0;
+      full_t.push_back(timed([&] { st = c.update(s.q[i], s.v[i], s.f_measured, s.f_desired); }));
+      r.status |= st;
+      if (round == rounds - 1) {  // the torque-limit path (torque_limits.hpp) on this state
+        r.limited += (st & (kPostureLimited | kTaskLimited | kContactLimited | kTorqueClipped)) != 0;
+        r.clipped += (st & kTorqueClipped) != 0;
+      }
       sink = sink + c.torque()(0);
     }
     setFactorizationOverride(Factorization::Dense);
@@ -202,6 +210,8 @@ Result run(mcbench::Setup& s, int rounds, double nominal = 0.0) {
               "at most %d of %d rounds on one (state %d)\n",
               100.0 * r.full_tail.share, 100.0 * r.floor_tail.share, r.full_tail.states, n, r.full_tail.most, rounds,
               r.full_tail.which);
+  std::printf("  torque limits reached on %d of the %zu states (%d clipped: the compensation alone beyond a limit)\n",
+              r.limited, n, r.clipped);
   std::printf("  torques full vs dense: max |difference| / (1 + |tau|) = %.1e%s; torque digest %016llx\n\n",
               r.torque_diff, r.torque_diff <= 1e-10 ? "" : "  FAILED (> 1e-10)",
               static_cast<unsigned long long>(r.digest));
