@@ -164,6 +164,15 @@ def test_the_readme_fault_table_is_todays():
     have = lines[i:i + len(table)]
     stale = [f"README: {h}\ntoday:  {t}" for h, t in zip(have, table) if h != t]
     assert not stale, "README's fault table is stale (`python -m multicontact.fault_table`):\n" + "\n".join(stale)
+    # the summary below it: the 'before' column's cycles that returned OK beyond the limits, in all
+    cells = [row.split("|") for row in table[2:]]
+    before = sum(int(c[3]) for c in cells)
+    after = sum(int(c[6]) for c in cells)
+    largest = (max(float(c[2]) for c in cells), max(float(c[5]) for c in cells))
+    summary = " ".join(README.read_text().split("Summary: no case diverges in either column.", 1)[1].split()[:60])
+    assert f"Before, the largest abs(tau) was {largest[0]:.1e} N m and {before} cycles returned status OK".replace(
+        "e+0", "e") in summary, summary
+    assert after == 0 and f"after, the largest is {largest[1]:.1f} N m (the limits) and there are 0 such cycles" in summary
 
 
 def test_the_readme_where_and_why_numbers_are_todays(attributions):

@@ -451,6 +451,11 @@ void transposedProduct(double* O, const double* A, const double* B, int k, int n
     }
 }
 
+// Orthogonal-iteration steps at most: with the PUMA560's contacts copied 3 mm away, four left 86 %
+// of its states to the eigen path, eight take all of them (bench_inverse ... offset=3e-3: the
+// inverse 1.25-1.31x Eigen's full decomposition before, 0.72-0.79x now).
+constexpr int kSubspaceSteps = 8;
+
 // `dropped`: the rows that failed the Cholesky; `scratch`: six M x M arrays.
 template <int M>
 int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eigen::MatrixXd> G, double t,
@@ -507,18 +512,18 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
     if (!(lambda >= t) || !(sigma < t)) return -1;
     res = std::sqrt(res);
     if (spanAccurate(res, lambda, sigma, t, trace_c)) break;
-    if (it == 3) return -1;
-    // A spectrum that splits near t converges slowly, fails after the fourth step and the eigen
-    // path runs after it (the PUMA560's contacts copied 1 cm away: the failed steps cost about
-    // as much as the eigen path). Leave as soon as the residual, shrinking at its last observed
-    // rate (the fast components decay first, so later steps shrink it less), would still be 10x
-    // above the accuracy bound after the steps left. A wrong guess costs only time: the eigen
-    // path's result meets the same bound (bench_inverse, the arms' copies 1 um to 10 cm away:
-    // this path accepted the same matrices with the exit as without it).
+    if (it == kSubspaceSteps - 1) return -1;
+    // A spectrum that splits near t converges slowly or not within the steps, and the eigen path
+    // runs after them (the failed steps cost about as much as the eigen path). Leave as soon as
+    // the residual, shrinking at its last observed rate (the fast components decay first, so
+    // later steps shrink it less), would still be 10x above the accuracy bound after the steps
+    // left. A wrong guess costs only time: the eigen path's result meets the same bound
+    // (bench_inverse, the arms' copies 1 um to 10 cm away: this path accepted the same
+    // matrices with the exit as without it).
     if (it > 0) {
       const double rate = res / res_prev;
       double reach = res;
-      for (int k = it; k < 3; ++k) reach *= rate;
+      for (int k = it; k < kSubspaceSteps - 1; ++k) reach *= rate;
       if (!(rate < 1.0) || !spanAccurate(0.1 * reach, lambda, sigma, t, trace_c)) return -1;
     }
     res_prev = res;
