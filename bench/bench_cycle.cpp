@@ -258,10 +258,8 @@ int main(int argc, char** argv) {
     const std::string arg = argv[a];
     if (arg == "profile") {
       with_dense = false;
-    } else if (arg.rfind("offset=", 0) == 0 && std::atof(arg.c_str() + 7) > 0.0) {
-      offset = std::atof(arg.c_str() + 7);
-    } else {
-      std::fprintf(stderr, "bench_cycle: unknown argument '%s' (profile, offset=METRES > 0)\n", arg.c_str());
+    } else if (!mcbench::parseOffset(arg, offset)) {
+      std::fprintf(stderr, "bench_cycle: unknown argument '%s' (profile, offset=METRES, finite and > 0)\n", arg.c_str());
       return 2;
     }
   }
@@ -278,7 +276,7 @@ int main(int argc, char** argv) {
       mcbench::addDuplicateRows(d, extra);
       results.push_back(run(d, rounds, nominal.full.median / nominal.floor.median));
     }
-    {  // half the rows nearly degenerate: copies 1 um away (the eigen-solver, not the merge)
+    {  // half the rows nearly degenerate: copies `offset` away, 1 um by default (the eigen-solver, not the merge)
       auto d = make();
       mcbench::addDuplicateRows(d, s.ctrl->contactRows(), offset);
       results.push_back(run(d, rounds, nominal.full.median / nominal.floor.median));

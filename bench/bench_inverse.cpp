@@ -115,14 +115,11 @@ int main(int argc, char** argv) {
   const int rounds = argc > 1 ? std::atoi(argv[1]) : 20;
   const std::string filter = argc > 2 ? argv[2] : "";
   double near = 1e-6;  // the nearly degenerate copies' offset
-  if (argc > 3) {
-    const std::string arg = argv[3];
-    if (arg.rfind("offset=", 0) != 0 || !(std::atof(arg.c_str() + 7) > 0.0)) {
-      std::fprintf(stderr, "bench_inverse: unknown argument '%s' (offset=METRES > 0)\n", arg.c_str());
+  for (int a = 3; a < argc; ++a)
+    if (a > 3 || !mcbench::parseOffset(argv[a], near)) {
+      std::fprintf(stderr, "bench_inverse: unknown argument '%s' (one offset=METRES, finite and > 0)\n", argv[a]);
       return 2;
     }
-    near = std::atof(arg.c_str() + 7);
-  }
   const std::string models = MULTICONTACT_MODELS_DIR;
   auto one = [&](const std::string& name, auto make, int rows, double offset) {
     if (name.find(filter) == std::string::npos) return;
@@ -136,7 +133,9 @@ int main(int argc, char** argv) {
   one("UR5, nominal", [&] { return mcbench::ur5(); }, 0, 0.0);
   one("tree6, nominal", [&] { return mcbench::generated("tree", 6); }, 0, 0.0);
   for (const double offset : {near, 0.0}) {
-    const std::string kind = offset > 0 ? ", half nearly degenerate" : ", half degenerate";
+    char away[48];
+    std::snprintf(away, sizeof away, ", half nearly degenerate (offset %g m)", offset);
+    const std::string kind = offset > 0 ? std::string(away) : ", half degenerate";
     one("PUMA560" + kind, [&] { return mcbench::puma(models); }, -1, offset);
     one("humanoid31" + kind, [&] { return mcbench::humanoid(models); }, -1, offset);
     one("Panda" + kind, [&] { return mcbench::panda(models); }, -1, offset);

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <random>
 #include <string>
@@ -61,8 +62,19 @@ inline std::string benchModelsDir() {
 
 /// Adds `rows` degenerate rows: copies of the existing contacts (last added first, cycling),
 /// each copy as many rows as its original, the last copy cut to a point contact if needed;
-/// `offset` > 0: each copy's point moved by that much (the rows nearly, not exactly, equal:
-/// still degenerate at the rank tolerance, but no longer merged as identical rows).
+/// `offset` > 0: each copy's point moved by that much along x, y and z (sqrt(3) offset away; the
+/// rows nearly, not exactly, equal: no longer merged as identical rows).
+/// The benchmarks' "offset=D" argument (parsed here: a finite D > 0 in metres, nothing after it).
+inline bool parseOffset(const std::string& arg, double& offset) {
+  if (arg.rfind("offset=", 0) != 0) return false;
+  const char* text = arg.c_str() + 7;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(v) || !(v > 0.0)) return false;
+  offset = v;
+  return true;
+}
+
 inline void addDuplicateRows(Setup& s, int rows, double offset = 0.0) {
   Controller& c = *s.ctrl;
   const std::vector<Contact> originals = c.contacts();

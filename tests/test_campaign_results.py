@@ -44,9 +44,11 @@ def test_the_readme_campaign_figures_are_the_tables(table):
     par = {p.name: p for p in camp.parameters}
     text = _readme_paragraph()
     diverged = [r for r in rows if r["status"] == "diverged"]
-    assert [r["run_id"] for r in diverged] == [336] and "one diverged (run 336: 2 periods, 3.0x, non-finite at 8.4 s)" in text
+    assert [r["run_id"] for r in diverged] == [336]
+    assert "one diverged (run 336: 2 periods, 3.0x, MuJoCo's unstable simulation at 8.4 s)" in text
     r = diverged[0]
     assert (r["delay_steps"], round(r["stiffness_ratio"], 1), round(r["diverged_at"], 1)) == (2, 3.0, 8.4)
+    assert "unstable simulation" in r["message"], r["message"]
     # the runs that lose their contact for more than half of the run (a diverged run's loss counts
     # as total): the delays and mounts named
     lost = (_col(rows, "contact_loss_max") > 0.5) | np.array([x["status"] == "diverged" for x in rows])

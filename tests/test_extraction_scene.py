@@ -92,8 +92,9 @@ def test_the_moment_noise_is_the_force_noise_on_a_0_1_m_lever_unless_given(monke
     given.torque_noise_variance = 0.0
     assert sensing.extraction_moment_noise(given, sc.seed, 0, n) is None
     assert sensing.extraction_moment_noise(spec, sc.seed, 0, n, noise=False) is None
-    # its own generator: the same draws for the same seed and sensor, others for another sensor
-    np.testing.assert_array_equal(sensing.extraction_moment_noise(spec, sc.seed, 0, 10), tn[:10])
+    # its own generator, (seed, 7919, sensor index): the same draws for the same seed and sensor,
+    # others for another sensor
+    np.testing.assert_array_equal(tn[:10], np.random.default_rng([sc.seed, 7919, 0]).normal(0.0, np.sqrt(0.6 * 0.1 ** 2), (10, 3)))
     assert not np.allclose(sensing.extraction_moment_noise(spec, sc.seed, 1, 10), tn[:10])
     # and the scene's sensing draws it for its extracting sensor, with the scenario's seed
     calls = []

@@ -43,5 +43,10 @@ def test_damped_inverse_equals_full_decomposition(test_binary):
     assert r.returncode == 0 and "OK: damped inverse equals the full eigen-decomposition's" in r.stdout, r.stdout
     families = [l for l in r.stdout.splitlines() if " cases: " in l]
     assert len(families) == 9 and all(" 144 cases" in l for l in families)
+    # spectra split near t: the 3-8-row subspace path takes some of them only with more than four
+    # orthogonal-iteration steps (6 of the 18 with eight, 1 with four)
+    taken = [int(l.split(": ")[1].split(" of ")[0]) for l in r.stdout.splitlines()
+             if l.startswith("split near t, 3-8 rows:")]
+    assert taken and taken[0] >= 5, r.stdout
     assert "continuity through the merge" in r.stdout
     assert "every path (16 matrices, 3 times): 0 heap allocations" in r.stdout

@@ -517,10 +517,12 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
     // runs after them (the failed steps cost about as much as the eigen path). Leave as soon as
     // the residual, shrinking at its last observed rate (the fast components decay first, so
     // later steps shrink it less), would still be 10x above the accuracy bound after the steps
-    // left. A wrong guess costs only time: the eigen path's result meets the same bound
-    // (bench_inverse, the arms' copies 1 um to 10 cm away: this path accepted the same
-    // matrices with the exit as without it).
-    if (it > 0) {
+    // left; not near the rounding floor, where the residual only fluctuates (a review's case:
+    // 5e-16, 2e-15, 8e-16, 2e-16, accepted at the fourth step). A wrong guess costs only time
+    // and rounding: the eigen path's result meets the same bound (the bench_inverse set-ups,
+    // copies 1 um to 10 cm away, counted: this path accepted the same matrices with the exit
+    // as without it).
+    if (it > 0 && res > 1e3 * std::numeric_limits<double>::epsilon() * trace_c) {
       const double rate = res / res_prev;
       double reach = res;
       for (int k = it; k < kSubspaceSteps - 1; ++k) reach *= rate;

@@ -25,10 +25,10 @@ namespace {
 
 std::mt19937 gen(7);
 
-MatrixXd randomOrthogonal(int m) {
+MatrixXd randomOrthogonal(int m, std::mt19937& g = gen) {
   std::normal_distribution<double> n(0.0, 1.0);
   MatrixXd X(m, m);
-  for (int i = 0; i < m * m; ++i) X.data()[i] = n(gen);
+  for (int i = 0; i < m * m; ++i) X.data()[i] = n(g);
   return Eigen::HouseholderQR<MatrixXd>(X).householderQ();
 }
 
@@ -57,7 +57,10 @@ int failures = 0;
 // t; it lands in the small directions), and 1e-10 |reference| in the large directions;
 // worst[]: error / bound, error / |reference|, the same in the large directions, and the
 // difference of two full decompositions (QR, Jacobi) / |reference|
-void check(const MatrixXd& M, double tol, const char* what, double* worst) {
+// Returns true when the report's condition number is below 0.9x the exact one: on 3-8 rows
+// only a subspace path reports a lower bound (the eigen paths report the exact one, the exact
+// inverse an upper bound), so that counts the matrices the subspace path took.
+bool check(const MatrixXd& M, double tol, const char* what, double* worst) {
   const int m = M.rows();
   VectorXd ref = M.diagonal(), max_size = VectorXd::Constant(m, 1e4);
   RobustInverseWorkspace ws(std::max(48, m));
@@ -101,10 +104,11 @@ void check(const MatrixXd& M, double tol, const char* what, double* worst) {
     std::printf("FAILED %s m=%d: |error| %.3e bound %.3e, in the large directions %.3e, rank %d (reference %d-%d)\n",
                 what, m, err, bound, err_big, r.rank, lo, hi);
   }
+  return r.condition < 0.9 * cond;
 }
 
-MatrixXd fromSpectrum(const VectorXd& e) {
-  const MatrixXd V = randomOrthogonal(e.size());
+MatrixXd fromSpectrum(const VectorXd& e, std::mt19937& g = gen) {
+  const MatrixXd V = randomOrthogonal(e.size(), g);
   MatrixXd M = V * e.asDiagonal() * V.transpose();
   return 0.5 * (M + M.transpose());
 }
@@ -122,6 +126,8 @@ int main() {
   };
   Family fam[] = {{"clusters", 0}, {"duplicated rows", 0}, {"straddling t", 0}, {"few large", 0}, {"few small", 0},
                   {"small cluster", 0}, {"identical rows", 0}, {"independent blocks", 0}, {"split near t", 0}};
+  std::mt19937 gen8(8);
+  int split_small = 0, split_subspace = 0;
   for (int m = 1; m <= 48; ++m) {
     for (int rep = 0; rep < 3; ++rep) {
       VectorXd e(m);
@@ -198,13 +204,17 @@ int main() {
       check(D, t, fam[7].name, fam[7].worst);
       ++fam[7].cases;
       // (8) a split near t: half the eigenvalues in [t / 100, t / 2], the rest in [2 t, 100 t]
-      // (contacts copied a few mm away): the subspace paths converge slowly or not at all, and
-      // the 3-8-row one leaves early when its residual cannot reach the bound
-      for (int i = 0; i < m; ++i) e(i) = t * (i % 2 ? std::pow(10.0, -2.0 + 1.7 * u(gen)) : std::pow(10.0, 0.3 + 1.7 * u(gen)));
-      check(fromSpectrum(e), t, fam[8].name, fam[8].worst);
+      // (contacts copied a few mm away): the subspace paths converge slowly or not at all (the
+      // 3-8-row one needs more than four steps for some, and leaves early for others); drawn
+      // from a generator of its own, so that the other families keep their matrices
+      for (int i = 0; i < m; ++i)
+        e(i) = t * (i % 2 ? std::pow(10.0, -2.0 + 1.7 * u(gen8)) : std::pow(10.0, 0.3 + 1.7 * u(gen8)));
+      const bool subspace = check(fromSpectrum(e, gen8), t, fam[8].name, fam[8].worst);
+      if (m >= 3 && m <= 8) split_small += 1, split_subspace += subspace;
       ++fam[8].cases;
     }
   }
+  std::printf("split near t, 3-8 rows: %d of %d cases on the subspace path\n", split_subspace, split_small);
   // nearly parallel kept rows (an ill-conditioned kept block, its pivots still >= t) beside five
   // failed rows: the 9-24-row path's bases are ill-conditioned there (|A^-1 B| ~ 2e3; a code
   // review's case, which that path once took, 12.7x over the bound): it must leave it to the eigen path
