@@ -286,3 +286,29 @@ def test_the_readme_attribute_figures_under_the_remedies(remedy_attributions):
     assert medians(9, "model stiffness in the velocity aid") == (0.48, 0.47, 0.50)
     assert medians(9, "no sensor noise") == (0.27, 0.29, 0.30)
     assert medians(9, "exact model") == (0.27, 0.27, 0.25)
+
+
+def test_the_readme_design_table_is_todays():
+    """The step-response table of 'Force control' is `python -m multicontact.force_control.report`'s (the C++
+    controllers on the discrete plant, 100 noise realisations, ~3 s), and the figures the text beside it quotes
+    are its rows: the AOB at half the model stiffness against state feedback, the noise each passes, 2x unsettled."""
+    import contextlib
+    import io
+    from multicontact.force_control.report import main as report_main
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert report_main([]) in (0, None)
+    today = out.getvalue().splitlines()
+    head = next(i for i, l in enumerate(today) if l.startswith("controller       ks_true/ks"))
+    table = today[head:head + 10]
+    lines = README.read_text().splitlines()
+    i = lines.index(table[0])
+    assert lines[i:i + 10] == table, "README's design table is stale (`python -m multicontact.force_control.report`)"
+    rows = {(" ".join(r.split()[:-5]), r.split()[-5]): r.split()[-4:] for r in table[1:]}  # settling, OS, ss error, rms
+    text = " ".join(README.read_text().split("What it shows: the active state makes the response", 1)[1].split()[:60])
+    aob_half, sf_half = float(rows[("AOB", "0.5")][0]), float(rows[("state feedback", "0.5")][0])
+    assert f"({aob_half:.2f} s at half the stiffness, against {sf_half:.2f} s without it)" in text, text
+    rms = lambda c: [float(rows[(c, k)][3]) for k in ("0.5", "1")]
+    assert "(0.3-0.4 N rms against 0.05-0.07 N)" in text and 0.3 <= min(rms("AOB")) <= max(rms("AOB")) <= 0.45
+    assert 0.05 <= min(rms("state feedback")) <= max(rms("state feedback")) <= 0.075
+    assert rows[("AOB", "2")][0] == ">run" and "at 2x it never settles to 2 %" in text
