@@ -44,17 +44,13 @@ def test_the_readme_campaign_figures_are_the_tables(table):
     par = {p.name: p for p in camp.parameters}
     text = _readme_paragraph()
     diverged = [r for r in rows if r["status"] == "diverged"]
-    assert [r["run_id"] for r in diverged] == [336]
-    assert "one diverged (run 336: 2 periods, 3.0x, MuJoCo's unstable simulation at 8.4 s)" in text
-    r = diverged[0]
-    assert (r["delay_steps"], round(r["stiffness_ratio"], 1), round(r["diverged_at"], 1)) == (2, 3.0, 8.4)
-    assert "unstable simulation" in r["message"], r["message"]
+    assert diverged == [] and "none diverged" in text
     # the runs that lose their contact for more than half of the run (a diverged run's loss counts
     # as total): the delays and mounts named
     lost = (_col(rows, "contact_loss_max") > 0.5) | np.array([x["status"] == "diverged" for x in rows])
     d, k = _col(rows, "delay_steps")[lost], _col(rows, "stiffness_ratio")[lost]
     assert lost.sum() == 20 and set(d) == {2.0, 3.0} and round(k.min(), 1) == 2.8 and round(k.max(), 1) == 3.9
-    assert "20 runs, all with 2-3 periods of delay and the mounts 2.8-3.9x" in text and "19 in a limit cycle" in text
+    assert "20 runs, all with 2-3 periods of delay and the mounts 2.8-3.9x" in text and "all 20 in a limit cycle" in text
     assert f"{np.nanmax(_col(rows, 'overshoot_max')[lost]) / 100:.1f}" == "52.5" and "up to 52.5x the step" in text
     assert f"{100 * ok.mean():.1f} %" == "24.8 %" and "24.8 % succeed" in text
 
@@ -76,8 +72,8 @@ def test_the_readme_campaign_figures_are_the_tables(table):
 
 
 def test_a_sample_of_the_table_is_todays(table):
-    """Every 25th run, the two that an earlier build saw diverge (40, 475: now limit cycles) and the
-    one that diverges today (336), re-run: the same status and every metric to rounding."""
+    """Every 25th run and the three that earlier builds saw diverge (40, 475, 336: now limit cycles),
+    re-run: the same status and every metric to rounding."""
     camp, rows = table
     runs = camp.runs()
     for rid in sorted(set(range(0, 600, 25)) | {40, 336, 475}):

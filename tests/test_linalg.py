@@ -48,5 +48,10 @@ def test_damped_inverse_equals_full_decomposition(test_binary):
     taken = [int(l.split(": ")[1].split(" of ")[0]) for l in r.stdout.splitlines()
              if l.startswith("split near t, 3-8 rows:")]
     assert taken and taken[0] >= 5, r.stdout
+    # the kept eigenvalues spread over 10 t - 1e4 t: all on the subspace path, at rounding in the
+    # large directions
+    wide = [l for l in r.stdout.splitlines() if l.startswith("wide kept spread, 3-8 rows:")]
+    assert wide and wide[0].split(": ")[1].startswith("60 of 60 cases"), r.stdout
+    assert float(wide[0].rsplit(" ", 1)[1]) <= 1e-12, r.stdout
     assert "continuity through the merge" in r.stdout
     assert "every path (16 matrices, 3 times): 0 heap allocations" in r.stdout

@@ -411,7 +411,7 @@ bool smallCholesky(const double* K, double* L, int n) {
 
 // Q = W L^-T (columns: W = Q L^T, L lower n x n), i.e. Q orthonormal when L L^T = W^T W.
 template <int M>
-void rightSolveLowerTransposed(const double* W, const double* L, int n, double* Q) {
+void rightSolveLowerTransposed(const double* __restrict W, const double* __restrict L, int n, double* __restrict Q) {
   for (int j = 0; j < n; ++j) {
     double* q = Q + j * M;
     for (int i = 0; i < M; ++i) q[i] = W[i + j * M];
@@ -425,9 +425,10 @@ void rightSolveLowerTransposed(const double* W, const double* L, int n, double* 
   }
 }
 
-// O = A B (A M x k, B k x n), or O -= A B^T (B n x k), column by column.
-template <int M>
-void productInto(double* O, const double* A, const double* B, int k, int n, bool transB, bool subtract) {
+// O = A B (A M x k, B k x n), or O -= A B^T (B n x k), column by column. No argument overlaps
+// another (__restrict: the column updates then run without the overlap checks).
+template <int M, bool transB = false, bool subtract = false>
+void productInto(double* __restrict O, const double* __restrict A, const double* __restrict B, int k, int n) {
   for (int j = 0; j < n; ++j) {
     double* o = O + j * M;
     if (!subtract)
@@ -440,11 +441,13 @@ void productInto(double* O, const double* A, const double* B, int k, int n, bool
   }
 }
 
-// O = A^T B (A M x k, B M x n; O k x n): dots of columns.
+// O = A^T B (A M x k, B M x n; O k x n): dots of columns; `lower`: only i >= j (a Gram matrix
+// whose Cholesky reads its lower half).
 template <int M>
-void transposedProduct(double* O, const double* A, const double* B, int k, int n) {
+void transposedProduct(double* __restrict O, const double* __restrict A, const double* __restrict B, int k, int n,
+                       bool lower = false) {
   for (int j = 0; j < n; ++j)
-    for (int i = 0; i < k; ++i) {
+    for (int i = lower ? j : 0; i < k; ++i) {
       double acc = 0.0;
       for (int r = 0; r < M; ++r) acc += A[r + i * M] * B[r + j * M];
       O[i + j * M] = acc;
@@ -467,23 +470,38 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
   for (int j = 0; j < M; ++j)
     for (int i = 0; i < M; ++i) C[i + j * M] = Cin(i, j);
   for (int j = 0; j < M; ++j) trace_c += C[j + j * M];
-  for (int j = 0, c = 0; j < M; ++j)  // the kept columns of C: one power step from their coordinates
+  // The start: two power steps from the kept rows' coordinates, W = C^2 E (X = C E, the kept
+  // columns of C): the first residual smaller by sigma / lambda than from C E, a step saved for
+  // one product (the PUMA560's contacts copied 1 cm away: 5.1 -> 4.1 steps per inverse, 1 um:
+  // 1.4 -> 1.0). W's columns are as far from orthogonal as the kept eigenvalues' spread
+  // squared, and the first Q's Q^T Q - I up to 2e-10 there (1 um). That does not reach g:
+  // Q (Q^T C Q)^-1 Q^T depends on span(Q) alone, P's error enters P C P only times the residual,
+  // and |C Q - Q K| with such a Q exceeds an orthonormal basis' (to first order: the acceptance
+  // only stricter).
+  // Where W fails the Cholesky, the start is C E.
+  for (int j = 0, c = 0; j < M; ++j)
     if (!((dropped >> j) & 1)) {
-      for (int i = 0; i < M; ++i) W[i + c * M] = C[i + j * M];
+      for (int i = 0; i < M; ++i) X[i + c * M] = C[i + j * M];
       ++c;
     }
+  productInto<M>(W, C, X, M, kl);
   double lambda = 0.0, sigma = 0.0, res_prev = 0.0;
   for (int it = 0;; ++it) {
     // Q = orth(W) by Cholesky QR (W^T W = L L^T, Q = W L^-T): the columns are far from dependent
-    transposedProduct<M>(K, W, W, kl, kl);
-    if (!smallCholesky<M>(K, L, kl)) return -1;
+    transposedProduct<M>(K, W, W, kl, kl, true);
+    if (!smallCholesky<M>(K, L, kl)) {
+      if (it > 0) return -1;
+      for (int i = 0; i < M * kl; ++i) W[i] = X[i];  // from C E (X is free until the residual)
+      transposedProduct<M>(K, W, W, kl, kl, true);
+      if (!smallCholesky<M>(K, L, kl)) return -1;
+    }
     rightSolveLowerTransposed<M>(W, L, kl, Q);
-    productInto<M>(W, C, Q, M, kl, false, false);  // W = C Q
-    transposedProduct<M>(K, Q, W, kl, kl);         // K = Q^T C Q
+    productInto<M>(W, C, Q, M, kl);               // W = C Q
+    transposedProduct<M>(K, Q, W, kl, kl, true);  // K = Q^T C Q (lower half)
     double res = 0.0, trace_k = 0.0;
     for (int j = 0; j < kl; ++j) {
       trace_k += K[j + j * M];
-      for (int i = 0; i < j; ++i) K[i + j * M] = K[j + i * M] = 0.5 * (K[i + j * M] + K[j + i * M]);
+      for (int i = 0; i < j; ++i) K[i + j * M] = K[j + i * M];  // the upper half mirrored
     }
     for (int j = 0; j < kl; ++j) {  // |C Q - Q K|^2, the residual in X's column 0
       double* r = X;
@@ -545,7 +563,7 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
   }
   // P C P with P = I - Q Q^T, projected on both sides last (as the eigen path's): X = C P, X = P X, X = X P
   for (int i = 0; i < M * M; ++i) X[i] = C[i];
-  productInto<M>(X, W, Q, kl, M, true, true);   // X = C - (C Q) Q^T
+  productInto<M, true, true>(X, W, Q, kl, M);   // X = C - (C Q) Q^T
   transposedProduct<M>(K, Q, X, kl, M);          // R = Q^T X (kl x M, in K)
   for (int j = 0; j < M; ++j)                    // X -= Q R
     for (int p = 0; p < kl; ++p) {
@@ -554,8 +572,8 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
       double* x = X + j * M;
       for (int i = 0; i < M; ++i) x[i] -= r * qp[i];
     }
-  productInto<M>(W, X, Q, M, kl, false, false);  // W = X Q
-  productInto<M>(X, W, Q, kl, M, true, true);    // X -= W Q^T
+  productInto<M>(W, X, Q, M, kl);                // W = X Q
+  productInto<M, true, true>(X, W, Q, kl, M);    // X -= W Q^T
   sigma = 0.0;
   for (int i = 0; i < M; ++i) sigma += X[i + i * M];
   if (!(sigma < t)) return -1;

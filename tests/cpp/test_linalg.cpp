@@ -215,6 +215,24 @@ int main() {
     }
   }
   std::printf("split near t, 3-8 rows: %d of %d cases on the subspace path\n", split_subspace, split_small);
+  // a wide spread of the kept eigenvalues (10 t - 1e4 t) beside nearly duplicated rows (1e-10 t -
+  // 1e-8 t), 3-8 rows: the 3-8-row subspace path's start C^2 E is then far from orthogonal (its
+  // first Q's Q^T Q - I far above rounding), which must not reach g: the path takes them all, and
+  // the large directions stay at rounding (worst[2], the large directions / |reference|)
+  {
+    std::mt19937 gen9(9);
+    double worst_w[4] = {0, 0, 0, 0};
+    int taken = 0, cases = 0;
+    for (int m = 3; m <= 8; ++m)
+      for (int rep = 0; rep < 10; ++rep, ++cases) {
+        VectorXd e(m);
+        for (int i = 0; i < m; ++i)
+          e(i) = t * (i % 2 ? std::pow(10.0, -10.0 + 2.0 * u(gen9)) : std::pow(10.0, 1.0 + 3.0 * u(gen9)));
+        taken += check(fromSpectrum(e, gen9), t, "wide kept spread", worst_w);
+      }
+    std::printf("wide kept spread, 3-8 rows: %d of %d cases on the subspace path; |error| / bound %.1e, in the large "
+                "directions %.1e\n", taken, cases, worst_w[0], worst_w[2]);
+  }
   // nearly parallel kept rows (an ill-conditioned kept block, its pivots still >= t) beside five
   // failed rows: the 9-24-row path's bases are ill-conditioned there (|A^-1 B| ~ 2e3; a code
   // review's case, which that path once took, 12.7x over the bound): it must leave it to the eigen path
