@@ -477,8 +477,7 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
   // squared, and the first Q's Q^T Q - I up to 2e-10 there (1 um). That does not reach g:
   // Q (Q^T C Q)^-1 Q^T depends on span(Q) alone, P's error enters P C P only times the residual,
   // and |C Q - Q K| with such a Q exceeds an orthonormal basis' (to first order: the acceptance
-  // only stricter).
-  // Where W fails the Cholesky, the start is C E.
+  // only stricter). Where W fails the Cholesky, the start is C E.
   for (int j = 0, c = 0; j < M; ++j)
     if (!((dropped >> j) & 1)) {
       for (int i = 0; i < M; ++i) X[i + c * M] = C[i + j * M];
