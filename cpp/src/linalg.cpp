@@ -471,13 +471,18 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
     for (int i = 0; i < M; ++i) C[i + j * M] = Cin(i, j);
   for (int j = 0; j < M; ++j) trace_c += C[j + j * M];
   // The start: two power steps from the kept rows' coordinates, W = C^2 E (X = C E, the kept
-  // columns of C): the first residual smaller by sigma / lambda than from C E, a step saved for
-  // one product (the PUMA560's contacts copied 1 cm away: 5.1 -> 4.1 steps per inverse, 1 um:
-  // 1.4 -> 1.0). W's columns are as far from orthogonal as the kept eigenvalues' spread
-  // squared, and the first Q's Q^T Q - I up to 2e-10 there (1 um). That does not reach g:
-  // Q (Q^T C Q)^-1 Q^T depends on span(Q) alone, P's error enters P C P only times the residual,
-  // and |C Q - Q K| with such a Q exceeds an orthonormal basis' (to first order: the acceptance
-  // only stricter). Where W fails the Cholesky, the start is C E.
+  // columns of C): the first residual smaller by sigma / lambda than from C E (down to about
+  // |Q^T Q - I| lambda), a step saved for one product (the PUMA560's contacts copied 1 cm away:
+  // 5.1 -> 4.1 steps per inverse, 1 um: 1.4 -> 1.0). W's condition number is about the kept
+  // eigenvalues' spread s squared, and the first Q's Q^T Q - I about eps s^4 (up to 2e-10 at
+  // 1 um). To first order that does not reach g: Q (Q^T C Q)^-1 Q^T depends on span(Q) alone, P's
+  // error enters P C P only times the residual, and |C Q - Q K| with such a Q exceeds an
+  // orthonormal basis' (the acceptance only stricter); the second-order term, |Q^T Q - I|^2
+  // lambda_max lambda / t^2 of |g| in the large directions when the first step is accepted, is
+  // 4e-13 at 1 um (a review's estimate: up to ~1e-10 for a spread of ~50 with lambda_max ~ 8; not
+  // closed: a second Cholesky QR at the first step would, at 1 % of the instructions). Where W
+  // fails the Cholesky, the start is C E; where the spread is wider still (s >~ 1e4) and the first
+  // step's checks fail on the inexact basis, the eigen path runs (speed only).
   for (int j = 0, c = 0; j < M; ++j)
     if (!((dropped >> j) & 1)) {
       for (int i = 0; i < M; ++i) X[i + c * M] = C[i + j * M];

@@ -215,8 +215,8 @@ int main() {
     }
   }
   std::printf("split near t, 3-8 rows: %d of %d cases on the subspace path\n", split_subspace, split_small);
-  // a wide spread of the kept eigenvalues (10 t - 1e4 t) beside nearly duplicated rows (1e-10 t -
-  // 1e-8 t), 3-8 rows: the 3-8-row subspace path's start C^2 E is then far from orthogonal (its
+  // a wide spread of the kept eigenvalues (10 t - 1e4 t) beside tiny ones (1e-10 t - 1e-8 t, as of
+  // nearly duplicated rows), 3-8 rows: the 3-8-row subspace path's start C^2 E is then far from orthogonal (its
   // first Q's Q^T Q - I far above rounding), which must not reach g: the path takes them all, and
   // the large directions stay at rounding (worst[2], the large directions / |reference|)
   {
