@@ -44,14 +44,15 @@ def test_the_readme_campaign_figures_are_the_tables(table):
     par = {p.name: p for p in camp.parameters}
     text = _readme_paragraph()
     diverged = [r for r in rows if r["status"] == "diverged"]
-    assert diverged == [] and "none diverged" in text
+    assert [r["run_id"] for r in diverged] == [476] and round(diverged[0]["diverged_at"], 1) == 8.4
+    assert "run 476, diverged at 8.4 s" in text
     # the runs that lose their contact for more than half of the run (a diverged run's loss counts
     # as total): the delays and mounts named
     lost = (_col(rows, "contact_loss_max") > 0.5) | np.array([x["status"] == "diverged" for x in rows])
     d, k = _col(rows, "delay_steps")[lost], _col(rows, "stiffness_ratio")[lost]
     assert lost.sum() == 20 and set(d) == {2.0, 3.0} and round(k.min(), 1) == 2.8 and round(k.max(), 1) == 3.9
-    assert "20 runs, all with 2-3 periods of delay and the mounts 2.8-3.9x" in text and "all 20 in a limit cycle" in text
-    assert f"{np.nanmax(_col(rows, 'overshoot_max')[lost]) / 100:.1f}" == "52.5" and "up to 52.5x the step" in text
+    assert "20 runs, all with 2-3 periods of delay and the mounts 2.8-3.9x" in text and "19 of them in a limit cycle" in text
+    assert f"{np.nanmax(_col(rows, 'overshoot_max')[lost]) / 100:.1f}" == "59.9" and "up to 59.9x the step" in text
     assert f"{100 * ok.mean():.1f} %" == "24.8 %" and "24.8 % succeed" in text
 
     def by_bin(name):
@@ -72,11 +73,11 @@ def test_the_readme_campaign_figures_are_the_tables(table):
 
 
 def test_a_sample_of_the_table_is_todays(table):
-    """Every 25th run and the three that earlier builds saw diverge (40, 475, 336: now limit cycles),
-    re-run: the same status and every metric to rounding."""
+    """Every 25th run, the three that earlier builds saw diverge (40, 475, 336: now limit cycles) and the one
+    that diverges now (476), re-run: the same status and every metric to rounding."""
     camp, rows = table
     runs = camp.runs()
-    for rid in sorted(set(range(0, 600, 25)) | {40, 336, 475}):
+    for rid in sorted(set(range(0, 600, 25)) | {40, 336, 475, 476}):
         ref, now = rows[rid], run_one(camp, runs[rid])
         assert now["status"] == ref["status"], rid
         for key, v in now.items():

@@ -53,5 +53,11 @@ def test_damped_inverse_equals_full_decomposition(test_binary):
     wide = [l for l in r.stdout.splitlines() if l.startswith("wide kept spread, 3-8 rows:")]
     assert wide and wide[0].split(": ")[1].startswith("60 of 60 cases"), r.stdout
     assert float(wide[0].rsplit(" ", 1)[1]) <= 1e-12, r.stdout
+    # a kept eigenvalue below t (the rows that pass the Cholesky span it): every result within the
+    # bound (above); the 3-8-row subspace path takes only those whose row below t failed the Cholesky
+    # (24 of 61), the hand-built 6-row case (rank 3 of its 4 kept rows) on the eigen path
+    below = [l for l in r.stdout.splitlines() if l.startswith("kept eigenvalue below t, 3-8 rows:")]
+    assert below and ", 0 of them with a kept eigenvalue below t" in below[0], r.stdout
+    assert "kept eigenvalue below t, the 6-row case: eigen path, rank 3 of 4 kept rows" in r.stdout
     assert "continuity through the merge" in r.stdout
-    assert "every path (16 matrices, 3 times): 0 heap allocations" in r.stdout
+    assert "every path (17 matrices, 3 times): 0 heap allocations" in r.stdout

@@ -1,7 +1,9 @@
 #include "multicontact/linalg.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace multicontact {
 
@@ -369,19 +371,24 @@ int dampedEigenJacobi(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eig
 //   g(C) = Q K^-1 Q^T + P C P / t^2,  P = I - Q Q^T,
 // the eigen path's second formula with the large set's eigenvectors replaced by any
 // orthonormal basis of their span. Taken only when every kept eigenvalue is >= t
-// (1 / trace(K^-1) >= t), every other one < t (trace(P C P) < t) and the residual
-// |C Q - Q K| bounds the subspace's angle so that its error in g stays below the rounding of
-// P C P / t^2, eps |C| / t^2 (spanAccurate); otherwise -1 (the eigen path decides). emin, emax:
-// the bounds sigma and lambda (their ratio a lower bound on the condition number).
-// The span's angle theta <= res / (lambda - sigma) (res: its residual) moves g by about theta
-// times g's largest value (1 / lambda on the large set, at most sigma / t^2 on the small one):
-// a span is accurate enough when that stays within the eigen path's own rounding, eps |C| / t^2
-// (|C| <= trace C), and theta <= 1e-9.
+// (1 / trace(K^-1) >= t, or K - t I positive definite), every other one < t (trace(P C P) < t)
+// and the residual |C Q - Q K| bounds the error in g below the rounding of P C P / t^2,
+// eps |C| / t^2 (spanAccurate); otherwise -1 (the eigen path decides). emin, emax: the bounds
+// sigma and lambda (their ratio a lower bound on the condition number).
+// The coupling left out, R = P C Q with |R| = res, moves g to first order by |R| times f's divided
+// differences between the two sets (Daleckii-Krein): at most f's slope, 1 / t^2, and at most g's
+// largest value (1 / max(lambda, t) on the large set, sigma / t^2 on the small one) over the gap
+// lambda - sigma (f > 0), i.e. the span's angle theta <= res / (lambda - sigma) times that value.
+// A span is accurate enough when that stays within the eigen path's own rounding, eps |C| / t^2
+// (|C| <= trace C), and theta <= 1e-9 (the second-order terms, theta |R| / t^2, far below it). The
+// slope bound decides where the gap is narrower than about t: there a residual at rounding
+// (eps |C|) is enough.
 bool spanAccurate(double res, double lambda, double sigma, double t, double trace_c) {
   const double gap = lambda - sigma;
   if (!(gap > 0.0)) return false;
   const double theta = res / gap, t2 = t * t;
-  return theta <= 1e-9 && theta * std::max(1.0 / lambda, sigma / t2) <= std::numeric_limits<double>::epsilon() * trace_c / t2;
+  const double moved = std::min(res / t2, theta * std::max(1.0 / std::max(lambda, t), sigma / t2));
+  return theta <= 1e-9 && moved <= std::numeric_limits<double>::epsilon() * trace_c / t2;
 }
 
 // Its rows are known at compile time (M = m, three to kSubspaceExactRows): every product's inner
@@ -392,7 +399,7 @@ constexpr int kSubspaceExactRows = 8;
 //
 // L L^T = K (n x n, lower halves, leading dimension M); false on a pivot that is not positive.
 template <int M>
-bool smallCholesky(const double* K, double* L, int n) {
+[[gnu::always_inline]] inline bool smallCholesky(const double* K, double* L, int n) {
   const double tiny = std::numeric_limits<double>::min();
   for (int j = 0; j < n; ++j) {
     double p = K[j + j * M];
@@ -411,7 +418,7 @@ bool smallCholesky(const double* K, double* L, int n) {
 
 // Q = W L^-T (columns: W = Q L^T, L lower n x n), i.e. Q orthonormal when L L^T = W^T W.
 template <int M>
-void rightSolveLowerTransposed(const double* __restrict W, const double* __restrict L, int n, double* __restrict Q) {
+[[gnu::always_inline]] inline void rightSolveLowerTransposed(const double* __restrict W, const double* __restrict L, int n, double* __restrict Q) {
   for (int j = 0; j < n; ++j) {
     double* q = Q + j * M;
     for (int i = 0; i < M; ++i) q[i] = W[i + j * M];
@@ -459,37 +466,36 @@ void transposedProduct(double* __restrict O, const double* __restrict A, const d
 // inverse 1.25-1.31x Eigen's full decomposition before, 0.72-0.79x now).
 constexpr int kSubspaceSteps = 8;
 
-// `dropped`: the rows that failed the Cholesky; `scratch`: six M x M arrays.
+// Where 1 / trace(K^-1) < t (a bound only; K kl x kl, both halves; L scratch): true when K - t I
+// is positive definite (its Cholesky), i.e. every Ritz value >= t, with lambda = t + 1 /
+// trace((K - t I)^-1), a lower bound on the smallest (and by interlacing on the eigenvalue it
+// stands for). Out of line: the iteration's loop compiles tighter without it.
 template <int M>
-int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eigen::MatrixXd> G, double t,
-                   double& emin, double& emax, std::uint64_t dropped, double* scratch) {
-  const int kl = M - __builtin_popcountll(dropped);
-  if (kl <= 0 || kl >= M) return -1;
-  double *C = scratch, *W = C + M * M, *Q = W + M * M, *K = Q + M * M, *L = K + M * M, *X = L + M * M;
-  double trace_c = 0.0;
-  for (int j = 0; j < M; ++j)
-    for (int i = 0; i < M; ++i) C[i + j * M] = Cin(i, j);
-  for (int j = 0; j < M; ++j) trace_c += C[j + j * M];
-  // The start: two power steps from the kept rows' coordinates, W = C^2 E (X = C E, the kept
-  // columns of C): the first residual smaller by sigma / lambda than from C E (down to about
-  // |Q^T Q - I| lambda), a step saved for one product (the PUMA560's contacts copied 1 cm away:
-  // 5.1 -> 4.1 steps per inverse, 1 um: 1.4 -> 1.0). W's condition number is about the kept
-  // eigenvalues' spread s squared, and the first Q's Q^T Q - I about eps s^4 (up to 2e-10 at
-  // 1 um). To first order that does not reach g: Q (Q^T C Q)^-1 Q^T depends on span(Q) alone, P's
-  // error enters P C P only times the residual, and |C Q - Q K| with such a Q exceeds an
-  // orthonormal basis' (the acceptance only stricter); the second-order term, |Q^T Q - I|^2
-  // lambda_max lambda / t^2 of |g| in the large directions when the first step is accepted, is
-  // 4e-13 at 1 um (a review's estimate: up to ~1e-10 for a spread of ~50 with lambda_max ~ 8; not
-  // closed: a second Cholesky QR at the first step would, at 1 % of the instructions). Where W
-  // fails the Cholesky, the start is C E; where the spread is wider still (s >~ 1e4) and the first
-  // step's checks fail on the inexact basis, the eigen path runs (speed only).
-  for (int j = 0, c = 0; j < M; ++j)
-    if (!((dropped >> j) & 1)) {
-      for (int i = 0; i < M; ++i) X[i + c * M] = C[i + j * M];
-      ++c;
+[[gnu::noinline]] bool keptAboveT(const double* K, double* L, int kl, double t, double& lambda) {
+  double a[M * M];
+  for (int j = 0; j < kl; ++j)
+    for (int i = j; i < kl; ++i) a[i + j * M] = K[i + j * M] - (i == j ? t : 0.0);
+  if (!smallCholesky<M>(a, L, kl)) return false;
+  double tr = 0.0, y[M];  // trace((K - t I)^-1) = |L^-1|_F^2, L^-1 column by column
+  for (int j = 0; j < kl; ++j)
+    for (int i = j; i < kl; ++i) {
+      double acc = i == j ? 1.0 : 0.0;
+      for (int k = j; k < i; ++k) acc -= L[i + k * M] * y[k];
+      y[i] = acc / L[i + i * M];
+      tr += y[i] * y[i];
     }
-  productInto<M>(W, C, X, M, kl);
-  double lambda = 0.0, sigma = 0.0, res_prev = 0.0;
+  lambda = t + 1.0 / tr;
+  return true;
+}
+
+// The orthogonal iteration on a basis of kl columns (Q, W = C Q; K, L, X scratch): 1 accepted,
+// -1 leave.
+template <int M>
+int orthogonalIteration(const double* __restrict C, double* __restrict W, double* __restrict Q, double* __restrict K,
+                        double* __restrict L, double* __restrict X, const int kl, double t, double trace_c,
+                        double& lambda, double& sigma) {
+  if (kl <= 0 || kl >= M) __builtin_unreachable();  // (the loops' trip counts bounded for the compiler)
+  double res_prev = 0.0;
   for (int it = 0;; ++it) {
     // Q = orth(W) by Cholesky QR (W^T W = L L^T, Q = W L^-T): the columns are far from dependent
     transposedProduct<M>(K, W, W, kl, kl, true);
@@ -500,6 +506,12 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
       if (!smallCholesky<M>(K, L, kl)) return -1;
     }
     rightSolveLowerTransposed<M>(W, L, kl, Q);
+    if (it == 0) {  // the start's columns far from orthogonal: a second Cholesky QR (above)
+      transposedProduct<M>(K, Q, Q, kl, kl, true);
+      if (!smallCholesky<M>(K, L, kl)) return -1;
+      rightSolveLowerTransposed<M>(Q, L, kl, W);
+      for (int i = 0; i < M * kl; ++i) Q[i] = W[i];
+    }
     productInto<M>(W, C, Q, M, kl);               // W = C Q
     transposedProduct<M>(K, Q, W, kl, kl, true);  // K = Q^T C Q (lower half)
     double res = 0.0, trace_k = 0.0;
@@ -531,10 +543,11 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
     }
     lambda = 1.0 / trace_kinv;                  // <= the smallest kept eigenvalue
     sigma = std::max(trace_c - trace_k, 0.0);   // about the sum of the others
-    if (!(lambda >= t) || !(sigma < t)) return -1;
+    if (!(lambda > 0.0) || !(sigma < t)) return -1;
     res = std::sqrt(res);
-    if (spanAccurate(res, lambda, sigma, t, trace_c)) break;
-    if (it == kSubspaceSteps - 1) return -1;
+    if (!(lambda >= t) && !keptAboveT<M>(K, L, kl, t, lambda)) return -1;  // a kept eigenvalue below t
+    if (spanAccurate(res, lambda, sigma, t, trace_c)) return 1;
+    if (it >= kSubspaceSteps - 1) return -1;
     // A spectrum that splits near t converges slowly or not within the steps, and the eigen path
     // runs after them (the failed steps cost about as much as the eigen path). Leave as soon as
     // the residual, shrinking at its last observed rate (the fast components decay first, so
@@ -552,6 +565,37 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
     }
     res_prev = res;
   }
+}
+
+// `dropped`: the rows that failed the Cholesky; `scratch`: six M x M arrays.
+template <int M>
+int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eigen::MatrixXd> G, double t,
+                   double& emin, double& emax, std::uint64_t dropped, double* scratch) {
+  const int kl = M - __builtin_popcountll(dropped);
+  if (kl <= 0 || kl >= M) return -1;
+  double* const C = scratch, * const W = C + M * M, * const Q = W + M * M, * const K = Q + M * M,
+         * const L = K + M * M, * const X = L + M * M;
+  double trace_c = 0.0;
+  for (int j = 0; j < M; ++j)
+    for (int i = 0; i < M; ++i) C[i + j * M] = Cin(i, j);
+  for (int j = 0; j < M; ++j) trace_c += C[j + j * M];
+  // The start: two power steps from the kept rows' coordinates, W = C^2 E (X = C E, the kept
+  // columns of C): the first residual smaller by sigma / lambda than from C E, a step saved for
+  // one product (the PUMA560's contacts copied 1 cm away: 5.1 -> 4.1 steps per inverse, 1 um:
+  // 1.4 -> 1.0). W's condition number is about the kept eigenvalues' spread s squared, so one
+  // Cholesky QR leaves Q^T Q - I at about eps s^4 (up to 2e-10 at 1 um); a second one at the
+  // first step brings it to rounding (Cholesky QR twice), so that K is a Rayleigh quotient and
+  // the residual |C Q - Q K| measures the span (with Q^T Q - I left, an error |Q^T Q - I|^2
+  // lambda_max lambda / t^2 of |g| in the large directions: a review's estimate up to ~1e-10).
+  // Where W fails the Cholesky (s >~ 1e4), the start is C E.
+  for (int j = 0, c = 0; j < M; ++j)
+    if (!((dropped >> j) & 1)) {
+      for (int i = 0; i < M; ++i) X[i + c * M] = C[i + j * M];
+      ++c;
+    }
+  productInto<M>(W, C, X, M, kl);
+  double lambda = 0.0, sigma = 0.0;
+  if (orthogonalIteration<M>(C, W, Q, K, L, X, kl, t, trace_c, lambda, sigma) < 0) return -1;
   for (int j = 0; j < kl; ++j)  // L^-1 into K (X is needed below)
     for (int i = j; i < kl; ++i) K[i + j * M] = X[i + j * M];
   // Y = Q L^-T (M x kl): Q K^-1 Q^T = Y Y^T; into L (free now)

@@ -60,7 +60,7 @@ int failures = 0;
 // Returns true when the report's condition number is below 0.9x the exact one: on 3-8 rows
 // only a subspace path reports a lower bound (the eigen paths report the exact one, the exact
 // inverse an upper bound), so that counts the matrices the subspace path took.
-bool check(const MatrixXd& M, double tol, const char* what, double* worst) {
+bool check(const MatrixXd& M, double tol, const char* what, double* worst, RankReport* report = nullptr) {
   const int m = M.rows();
   VectorXd ref = M.diagonal(), max_size = VectorXd::Constant(m, 1e4);
   RobustInverseWorkspace ws(std::max(48, m));
@@ -104,6 +104,7 @@ bool check(const MatrixXd& M, double tol, const char* what, double* worst) {
     std::printf("FAILED %s m=%d: |error| %.3e bound %.3e, in the large directions %.3e, rank %d (reference %d-%d)\n",
                 what, m, err, bound, err_big, r.rank, lo, hi);
   }
+  if (report) *report = r;
   return r.condition < 0.9 * cond;
 }
 
@@ -111,6 +112,22 @@ MatrixXd fromSpectrum(const VectorXd& e, std::mt19937& g = gen) {
   const MatrixXd V = randomOrthogonal(e.size(), g);
   MatrixXd M = V * e.asDiagonal() * V.transpose();
   return 0.5 * (M + M.transpose());
+}
+
+// 6 rows, four kept (their pivots >= t) spanning eigenvalues 1, 1, 1 and one below t (A = I - (1 - t / 2)
+// u u^T, u = (1, 1, 1, 1) / 2: its last pivot about 2 t), two rows nearly their combinations (C = B^T A B
+// with B = [I E], plus 1e-12 on their diagonal): the eigen path, after the 3-8-row subspace path's first
+// step (K - t I not positive definite)
+MatrixXd keptBelowT(double t) {
+  const Eigen::Vector4d u = Eigen::Vector4d::Constant(0.5);
+  const Eigen::Matrix4d A = Eigen::Matrix4d::Identity() - (1.0 - 0.5 * t) * u * u.transpose();
+  Eigen::Matrix<double, 4, 6> B = Eigen::Matrix<double, 4, 6>::Zero();
+  B.leftCols(4).setIdentity();
+  B.col(4) << 0.1, -0.05, 0.08, 0.02;
+  B.col(5) << -0.03, 0.07, 0.04, -0.1;
+  MatrixXd C = B.transpose() * A * B;
+  C(4, 4) += 1e-12, C(5, 5) += 2e-12;
+  return 0.5 * (C + C.transpose());
 }
 
 }  // namespace
@@ -232,6 +249,35 @@ int main() {
       }
     std::printf("wide kept spread, 3-8 rows: %d of %d cases on the subspace path; |error| / bound %.1e, in the large "
                 "directions %.1e\n", taken, cases, worst_w[0], worst_w[2]);
+  }
+  // a kept eigenvalue below t (0.3 t - 0.9 t) beside kept ones >= 10 t and tiny ones (1e-10 t - 1e-8 t), 3-8
+  // rows (contacts copied a few cm away: the rows that pass the Cholesky span a set with one eigenvalue
+  // below t): the 3-8-row subspace path leaves them to the eigen path (K - t I not positive definite)
+  // unless the row below t failed the Cholesky; `below`: those it took with a rank below the kept rows'
+  // count (none)
+  {
+    std::mt19937 gen10(10);
+    double worst_b[4] = {0, 0, 0, 0};
+    int taken = 0, below = 0, cases = 0;
+    for (int m = 3; m <= 8; ++m)
+      for (int rep = 0; rep < 10; ++rep, ++cases) {
+        VectorXd e(m);
+        for (int i = 0; i < m; ++i)
+          e(i) = t * (i % 2 ? std::pow(10.0, -10.0 + 2.0 * u(gen10))
+                            : (i == 0 ? 0.3 + 0.6 * u(gen10) : std::pow(10.0, 1.0 + 2.0 * u(gen10))));
+        RankReport r;
+        const bool on = check(fromSpectrum(e, gen10), t, "kept below t", worst_b, &r);
+        taken += on;
+        below += on && r.rank < m - __builtin_popcountll(r.dropped);
+      }
+    RankReport r;
+    const bool on = check(keptBelowT(t), t, "kept below t", worst_b, &r);
+    taken += on, below += on && r.rank < 6 - __builtin_popcountll(r.dropped), ++cases;
+    std::printf("kept eigenvalue below t, 3-8 rows: %d of %d cases on the subspace path, %d of them with a kept "
+                "eigenvalue below t; |error| / bound %.1e, in the large directions %.1e\n", taken, cases, below,
+                worst_b[0], worst_b[2]);
+    std::printf("kept eigenvalue below t, the 6-row case: %s, rank %d of %d kept rows\n",
+                on ? "subspace path" : "eigen path", r.rank, 6 - __builtin_popcountll(r.dropped));
   }
   // nearly parallel kept rows (an ill-conditioned kept block, its pivots still >= t) beside five
   // failed rows: the 9-24-row path's bases are ill-conditioned there (|A^-1 B| ~ 2e3; a code
@@ -378,6 +424,7 @@ int main() {
     VectorXd e6(6);
     e6 << 1e-12, 2e-12, 0.3, 0.5, 0.8, 1.2;
     cases.push_back({fromSpectrum(e6), RankStrategy::Damped});  // 6 rows, split far from t: the subspace path
+    cases.push_back({keptBelowT(t), RankStrategy::Damped});     // a kept eigenvalue below t: subspace, then eigen path
     VectorXd e16(16);
     e16 << 1e-12, 2e-12, 3e-12, 5e-12, 8e-12, VectorXd::LinSpaced(11, 0.2, 1.0);
     cases.push_back({fromSpectrum(e16), RankStrategy::Damped});  // 16 rows, split far from t: the complement path

@@ -36,10 +36,11 @@
 //    orthogonal iteration Q <- orth(C Q), 9-24 rows in blocks of the kept rows K and the
 //    failed ones F: span [I; X^T] with X = A^-1 B (A = C_KK, B = C_KF) refined by one Newton
 //    step, its complement [-X; I] and the Schur complement of A; taken only when the kept
-//    eigenvalues are provably >= t, the others < t and the span's residual bounds its angle
-//    so that g moves less than the eigen path's own rounding (eps |C| / t^2) and (9-24 rows)
-//    the bases [I; X^T], [-X; I] are well conditioned (1 + |X|^2 <= 8); otherwise, and above
-//    24 rows, the eigen path. Up to 48 rows
+//    eigenvalues are provably >= t, the others < t and the span's residual bounds g's error
+//    (f's divided differences times the coupling left out) below the eigen path's own rounding
+//    (eps |C| / t^2) and (9-24 rows) the bases [I; X^T], [-X; I] are well conditioned
+//    (1 + |X|^2 <= 8); otherwise, and above 24 rows, the eigen
+//    path. Up to 48 rows
 //    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
 //    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
 //    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
