@@ -488,8 +488,9 @@ template <int M>
   return true;
 }
 
-// The orthogonal iteration on a basis of kl columns (Q, W = C Q; K, L, X scratch): 1 accepted,
-// -1 leave.
+// The orthogonal iteration on a basis of kl columns: W on entry the start (C times it), X the
+// fallback start C E; on acceptance (1) Q, W = C Q, K's factor L, X = L^-1, lambda and sigma;
+// -1: leave.
 template <int M>
 int orthogonalIteration(const double* __restrict C, double* __restrict W, double* __restrict Q, double* __restrict K,
                         double* __restrict L, double* __restrict X, const int kl, double t, double trace_c,
@@ -584,8 +585,8 @@ int dampedSubspace(const Eigen::Ref<const Eigen::MatrixXd>& Cin, Eigen::Ref<Eige
   // one product (the PUMA560's contacts copied 1 cm away: 5.1 -> 4.1 steps per inverse, 1 um:
   // 1.4 -> 1.0). W's condition number is about the kept eigenvalues' spread s squared, so one
   // Cholesky QR leaves Q^T Q - I at about eps s^4 (up to 2e-10 at 1 um); a second one at the
-  // first step brings it to rounding (Cholesky QR twice), so that K is a Rayleigh quotient and
-  // the residual |C Q - Q K| measures the span (with Q^T Q - I left, an error |Q^T Q - I|^2
+  // first step brings the first basis to rounding (Cholesky QR twice; later steps, from C Q, keep
+  // about eps s^2), so that K is a Rayleigh quotient and the residual |C Q - Q K| measures the span (with Q^T Q - I left, an error |Q^T Q - I|^2
   // lambda_max lambda / t^2 of |g| in the large directions: a review's estimate up to ~1e-10).
   // Where W fails the Cholesky (s >~ 1e4), the start is C E.
   for (int j = 0, c = 0; j < M; ++j)

@@ -253,31 +253,43 @@ int main() {
   // a kept eigenvalue below t (0.3 t - 0.9 t) beside kept ones >= 10 t and tiny ones (1e-10 t - 1e-8 t), 3-8
   // rows (contacts copied a few cm away: the rows that pass the Cholesky span a set with one eigenvalue
   // below t): the 3-8-row subspace path leaves them to the eigen path (K - t I not positive definite)
-  // unless the row below t failed the Cholesky; `below`: those it took with a rank below the kept rows'
-  // count (none)
+  // unless the row below t failed the Cholesky (then it is a normal split)
   {
     std::mt19937 gen10(10);
     double worst_b[4] = {0, 0, 0, 0};
-    int taken = 0, below = 0, cases = 0;
+    int taken = 0, cases = 0;
     for (int m = 3; m <= 8; ++m)
       for (int rep = 0; rep < 10; ++rep, ++cases) {
         VectorXd e(m);
         for (int i = 0; i < m; ++i)
           e(i) = t * (i % 2 ? std::pow(10.0, -10.0 + 2.0 * u(gen10))
                             : (i == 0 ? 0.3 + 0.6 * u(gen10) : std::pow(10.0, 1.0 + 2.0 * u(gen10))));
-        RankReport r;
-        const bool on = check(fromSpectrum(e, gen10), t, "kept below t", worst_b, &r);
-        taken += on;
-        below += on && r.rank < m - __builtin_popcountll(r.dropped);
+        taken += check(fromSpectrum(e, gen10), t, "kept below t", worst_b);
       }
     RankReport r;
     const bool on = check(keptBelowT(t), t, "kept below t", worst_b, &r);
-    taken += on, below += on && r.rank < 6 - __builtin_popcountll(r.dropped), ++cases;
-    std::printf("kept eigenvalue below t, 3-8 rows: %d of %d cases on the subspace path, %d of them with a kept "
-                "eigenvalue below t; |error| / bound %.1e, in the large directions %.1e\n", taken, cases, below,
-                worst_b[0], worst_b[2]);
+    taken += on, ++cases;
+    std::printf("kept eigenvalue below t, 3-8 rows: %d of %d cases on the subspace path; |error| / bound %.1e, in "
+                "the large directions %.1e\n", taken, cases, worst_b[0], worst_b[2]);
     std::printf("kept eigenvalue below t, the 6-row case: %s, rank %d of %d kept rows\n",
                 on ? "subspace path" : "eigen path", r.rank, 6 - __builtin_popcountll(r.dropped));
+  }
+  // every kept eigenvalue just above t (1.5 t - 3 t) beside tiny ones (1e-10 t - 1e-8 t), 3-8 rows: the bound
+  // 1 / trace(K^-1) falls below t wherever two or more are kept, and the 3-8-row subspace path takes them
+  // only through the exact test (K - t I positive definite)
+  {
+    std::mt19937 gen11(11);
+    double worst_a[4] = {0, 0, 0, 0};
+    int taken = 0, cases = 0;
+    for (int m = 3; m <= 8; ++m)
+      for (int rep = 0; rep < 10; ++rep, ++cases) {
+        VectorXd e(m);
+        for (int i = 0; i < m; ++i)
+          e(i) = t * (i % 2 ? std::pow(10.0, -10.0 + 2.0 * u(gen11)) : 1.5 + 1.5 * u(gen11));
+        taken += check(fromSpectrum(e, gen11), t, "kept just above t", worst_a);
+      }
+    std::printf("kept eigenvalues just above t, 3-8 rows: %d of %d cases on the subspace path; |error| / bound %.1e, "
+                "in the large directions %.1e\n", taken, cases, worst_a[0], worst_a[2]);
   }
   // nearly parallel kept rows (an ill-conditioned kept block, its pivots still >= t) beside five
   // failed rows: the 9-24-row path's bases are ill-conditioned there (|A^-1 B| ~ 2e3; a code
