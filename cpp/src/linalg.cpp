@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <utility>
 
 namespace multicontact {
 
@@ -469,7 +468,7 @@ constexpr int kSubspaceSteps = 8;
 // Where 1 / trace(K^-1) < t (a bound only; K kl x kl, both halves; L scratch): true when K - t I
 // is positive definite (its Cholesky), i.e. every Ritz value >= t, with lambda = t + 1 /
 // trace((K - t I)^-1), a lower bound on the smallest (and by interlacing on the eigenvalue it
-// stands for). Out of line: the iteration's loop compiles tighter without it.
+// stands for). Out of line: the loop takes it only where that bound fails.
 template <int M>
 [[gnu::noinline]] bool keptAboveT(const double* K, double* L, int kl, double t, double& lambda) {
   double a[M * M];
