@@ -908,6 +908,139 @@ int dampedSubspaceRows(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Ei
   }
 }
 
+// g(C) for M rows (5 to kSubspaceExactRows, compiled in) in local storage: Householder
+// tridiagonalisation with Q accumulated, then implicit symmetric QR with Wilkinson shifts, each
+// Givens rotation applied to Q (Golub & Van Loan, Matrix Computations, alg. 8.3.1-8.3.3). At
+// these sizes the run-time-sized tridiagonal path below (Eigen's objects, the back-transform,
+// the assembly) costs about twice this arithmetic. -1 if the QR does not converge in 30 M
+// steps (never seen: the general path then runs).
+template <int M>
+int dampedEigenFixed(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G, double t,
+                     double& emin, double& emax) {
+  constexpr int n = M;
+  double a[M * M], q[M * M], d[M], e[M], v[M], p[M];
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      a[i + j * n] = C(i, j);  // the lower half is read and kept
+      q[i + j * n] = i == j ? 1.0 : 0.0;
+    }
+  // A = Q T Q^T: H_k = I - beta v v^T maps column k below the diagonal onto alpha e_{k+1}
+  for (int k = 0; k + 2 < n; ++k) {
+    const double* x = a + k * n;
+    double sigma = 0.0;
+    for (int i = k + 2; i < n; ++i) sigma += x[i] * x[i];
+    const double x0 = x[k + 1];
+    if (sigma == 0.0) {  // the column is reduced already: H_k = I
+      e[k] = x0;
+      continue;
+    }
+    const double norm = std::sqrt(x0 * x0 + sigma);
+    const double alpha = x0 > 0.0 ? -norm : norm;  // the sign that keeps v_0 = x0 - alpha from cancelling
+    const double beta = 1.0 / (norm * norm - x0 * alpha);  // 2 / v^T v
+    e[k] = alpha;
+    v[k + 1] = x0 - alpha;
+    for (int i = k + 2; i < n; ++i) v[i] = x[i];
+    // trailing block B <- H B H = B - v w^T - w v^T, w = p - (beta / 2) (v^T p) v, p = beta B v
+    // (B on its lower half: p by columns, each entry below the diagonal used twice)
+    for (int i = k + 1; i < n; ++i) p[i] = 0.0;
+    for (int j = k + 1; j < n; ++j) {
+      const double* bj = a + j * n;
+      double acc = bj[j] * v[j];
+      for (int i = j + 1; i < n; ++i) {
+        p[i] += bj[i] * v[j];
+        acc += bj[i] * v[i];
+      }
+      p[j] += acc;
+    }
+    double vp = 0.0;
+    for (int i = k + 1; i < n; ++i) {
+      p[i] *= beta;
+      vp += v[i] * p[i];
+    }
+    const double half = 0.5 * beta * vp;
+    for (int i = k + 1; i < n; ++i) p[i] -= half * v[i];
+    for (int j = k + 1; j < n; ++j)
+      for (int i = j; i < n; ++i) a[i + j * n] -= v[i] * p[j] + p[i] * v[j];
+    // Q <- Q H_k (row 0 of Q stays e_0: every H_k leaves coordinate 0 alone)
+    for (int r = 1; r < n; ++r) {
+      double s = 0.0;
+      for (int j = k + 1; j < n; ++j) s += q[r + j * n] * v[j];
+      s *= beta;
+      for (int j = k + 1; j < n; ++j) q[r + j * n] -= s * v[j];
+    }
+  }
+  for (int i = 0; i < n; ++i) d[i] = a[i + i * n];
+  e[n - 2] = a[(n - 1) + (n - 2) * n];
+  // T = G^T T G, Q <- Q G, chasing the bulge down the unreduced block [l, h]
+  const double eps = std::numeric_limits<double>::epsilon(), tiny = std::numeric_limits<double>::min();
+  auto negligible = [&](int i) {
+    const double ei = std::abs(e[i]);
+    return ei <= eps * (std::abs(d[i]) + std::abs(d[i + 1])) || ei < tiny || !(ei == ei);
+  };
+  int h = n - 1, steps = 0;
+  while (h > 0) {
+    if (negligible(h - 1)) {
+      e[h - 1] = 0.0;
+      --h;
+      continue;
+    }
+    int l = h - 1;
+    while (l > 0 && !negligible(l - 1)) --l;
+    if (++steps > 30 * n) return -1;
+    const double dd = 0.5 * (d[h - 1] - d[h]), eh = e[h - 1];
+    const double rh = std::sqrt(dd * dd + eh * eh);
+    const double mu = d[h] - eh * eh / (dd + (dd >= 0.0 ? rh : -rh));  // Wilkinson's shift
+    double x = d[l] - mu, z = e[l];
+    for (int k = l; k < h; ++k) {
+      const double r = std::sqrt(x * x + z * z);
+      double c = 1.0, s = 0.0;
+      if (r > 0.0) {
+        const double inv = 1.0 / r;
+        c = x * inv, s = -z * inv;  // G = [c s; -s c]: G^T (x, z) = (r, 0)
+      }
+      if (k > l) e[k - 1] = r;
+      const double a0 = d[k], b0 = e[k], d1 = d[k + 1], cs = c * s;
+      d[k] = c * c * a0 - 2.0 * cs * b0 + s * s * d1;
+      d[k + 1] = s * s * a0 + 2.0 * cs * b0 + c * c * d1;
+      e[k] = cs * (a0 - d1) + (c * c - s * s) * b0;
+      if (k + 1 < h) {  // the bulge at (k + 2, k)
+        x = e[k];
+        z = -s * e[k + 1];
+        e[k + 1] *= c;
+      }
+      double* qk = q + k * n;
+      double* qn = qk + n;
+      for (int i = 0; i < n; ++i) {
+        const double u = qk[i], w = qn[i];
+        qk[i] = c * u - s * w;
+        qn[i] = s * u + c * w;
+      }
+    }
+  }
+  // g = Q f(D) Q^T (lower half, mirrored)
+  int rank = 0;
+  for (int i = 0; i < n; ++i) {
+    const double ev = std::max(d[i], 0.0);
+    emax = std::max(emax, ev);
+    emin = std::min(emin, ev);
+    if (ev >= t) {
+      p[i] = 1.0 / ev;
+      ++rank;
+    } else {
+      p[i] = ev / (t * t);
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int c = 0; c < n; ++c) v[c] = q[j + c * n] * p[c];
+    for (int i = j; i < n; ++i) {
+      double acc = 0.0;
+      for (int c = 0; c < n; ++c) acc += q[i + c * n] * v[c];
+      G(i, j) = G(j, i) = acc;
+    }
+  }
+  return rank;
+}
+
 // g(C) for the symmetric C (m x m) into G: the damped inverse's eigen path (see the header).
 // Returns the rank (eigenvalues >= t); emin, emax: the extreme eigenvalues, clamped at 0.
 int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G,
@@ -922,6 +1055,18 @@ int dampedEigen(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::Ma
     emax = 0.0, emin = std::numeric_limits<double>::infinity();
   }
   if (m <= kJacobiRows) return dampedEigenJacobi(C, G, t, emin, emax);
+  if (m <= kSubspaceExactRows) {  // five to eight rows (three and four: Jacobi, above)
+    int fixed = -1;
+    switch (m) {
+      case 5: fixed = dampedEigenFixed<5>(C, G, t, emin, emax); break;
+      case 6: fixed = dampedEigenFixed<6>(C, G, t, emin, emax); break;
+      case 7: fixed = dampedEigenFixed<7>(C, G, t, emin, emax); break;
+      case 8: fixed = dampedEigenFixed<8>(C, G, t, emin, emax); break;
+      default: break;
+    }
+    if (fixed >= 0) return fixed;
+    emax = 0.0, emin = std::numeric_limits<double>::infinity();
+  }
   int rank = 0;
   if (m <= kTridiagonalEigenRows) {
     // C = Q T Q^T, eigenvalues of T (ascending), no vectors yet
