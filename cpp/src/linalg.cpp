@@ -912,8 +912,10 @@ int dampedSubspaceRows(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Ei
 // tridiagonalisation with Q accumulated, then implicit symmetric QR with Wilkinson shifts, each
 // Givens rotation applied to Q (Golub & Van Loan, Matrix Computations, alg. 8.3.1-8.3.3). At
 // these sizes the run-time-sized tridiagonal path below (Eigen's objects, the back-transform,
-// the assembly) costs about twice this arithmetic. -1 if the QR does not converge in 30 M
-// steps (never seen: the general path then runs).
+// the assembly) takes more than twice the instructions (6 rows: 15.8k against 6.9k, callgrind
+// over bench_inverse). -1 if the QR does not converge in 30 M steps (a block whose entries
+// square to below DBL_MIN makes no progress; C's rows are scaled to about 1, and it was not
+// seen in the tests or benchmarks) or an eigenvalue is not finite: the general path then runs.
 template <int M>
 int dampedEigenFixed(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eigen::MatrixXd> G, double t,
                      double& emin, double& emax) {
@@ -921,7 +923,7 @@ int dampedEigenFixed(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
   double a[M * M], q[M * M], d[M], e[M], v[M], p[M];
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
-      a[i + j * n] = C(i, j);  // the lower half is read and kept
+      if (i >= j) a[i + j * n] = C(i, j);  // the lower half is read and kept
       q[i + j * n] = i == j ? 1.0 : 0.0;
     }
   // A = Q T Q^T: H_k = I - beta v v^T maps column k below the diagonal onto alpha e_{k+1}
@@ -930,7 +932,7 @@ int dampedEigenFixed(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
     double sigma = 0.0;
     for (int i = k + 2; i < n; ++i) sigma += x[i] * x[i];
     const double x0 = x[k + 1];
-    if (sigma == 0.0) {  // the column is reduced already: H_k = I
+    if (sigma <= std::numeric_limits<double>::min()) {  // reduced already (to below DBL_MIN): H_k = I
       e[k] = x0;
       continue;
     }
@@ -986,6 +988,7 @@ int dampedEigenFixed(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
     }
     int l = h - 1;
     while (l > 0 && !negligible(l - 1)) --l;
+    if (l > 0) e[l - 1] = 0.0;  // the split above the block, made exact (as LAPACK's dsteqr)
     if (++steps > 30 * n) return -1;
     const double dd = 0.5 * (d[h - 1] - d[h]), eh = e[h - 1];
     const double rh = std::sqrt(dd * dd + eh * eh);
@@ -1018,6 +1021,9 @@ int dampedEigenFixed(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
     }
   }
   // g = Q f(D) Q^T (lower half, mirrored)
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(d[i])) return -1;
+  }
   int rank = 0;
   for (int i = 0; i < n; ++i) {
     const double ev = std::max(d[i], 0.0);

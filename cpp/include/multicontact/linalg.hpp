@@ -40,7 +40,9 @@
 //    (f's divided differences times the coupling left out) below the eigen path's own rounding
 //    (eps |C| / t^2) and (9-24 rows) the bases [I; X^T], [-X; I] are well conditioned
 //    (1 + |X|^2 <= 8); otherwise, and above 24 rows, the eigen
-//    path. Up to 48 rows
+//    path. One or two rows: closed form; three or four: cyclic Jacobi; five to eight: the
+//    tridiagonalisation and implicit QR below with every rotation applied to the vectors
+//    (the full decomposition), the rows compiled in, in local storage. Nine to 48 rows
 //    (fixed-capacity storage: no heap): C = Q T Q^T by Householder tridiagonalisation; a
 //    Sturm count of T - t I tells how many eigenvalues lie below t; with about as many on
 //    each side (4 min(k_small, k_large) >= m) the full decomposition of T (implicit QR with
