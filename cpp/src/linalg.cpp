@@ -1024,18 +1024,8 @@ int dampedEigenFixed(const Eigen::Ref<const Eigen::MatrixXd>& C, Eigen::Ref<Eige
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(d[i])) return -1;
   }
-  int rank = 0;
-  for (int i = 0; i < n; ++i) {
-    const double ev = std::max(d[i], 0.0);
-    emax = std::max(emax, ev);
-    emin = std::min(emin, ev);
-    if (ev >= t) {
-      p[i] = 1.0 / ev;
-      ++rank;
-    } else {
-      p[i] = ev / (t * t);
-    }
-  }
+  const int rank = filterEigenvalues(Eigen::Map<const Eigen::VectorXd>(d, n), t, Eigen::Map<Eigen::VectorXd>(p, n),
+                                     emin, emax);
   for (int j = 0; j < n; ++j) {
     for (int c = 0; c < n; ++c) v[c] = q[j + c * n] * p[c];
     for (int i = j; i < n; ++i) {
